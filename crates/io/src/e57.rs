@@ -86,7 +86,9 @@ pub(crate) fn read(path: &Path, data: &[u8]) -> Result<Loaded, Error> {
             format!("{total} points cannot fit in {} bytes", data.len()),
         ));
     }
-    let cap = total as usize;
+    // Reserve no more than the file could hold at 4 bytes a point; a count that passes the check
+    // above but is still inflated then costs at most a few times the file's size.
+    let cap = total.min(data.len() as u64 / 4) as usize;
     let mut positions = Vec::with_capacity(cap);
     let mut colors = Vec::with_capacity(if with_colors { cap } else { 0 });
     let mut intensities = Vec::with_capacity(if with_intensity { cap } else { 0 });

@@ -11,6 +11,7 @@ mod format;
 mod loaded;
 mod options;
 mod read;
+mod source;
 mod write;
 
 mod e57;
@@ -35,5 +36,6 @@ pub use intrinsics::{CameraFile, Distortion, PinholeIntrinsics, read_camera, rea
 pub use loaded::Loaded;
 pub use options::{Encoding, ReadOptions, WriteOptions};
 pub use pose_io::{read_pose, read_pose_file, read_trajectory_log, write_pose};
-pub use read::{read, read_cloud, read_mesh};
+pub use read::{read, read_bytes, read_cloud, read_from, read_mesh};
+pub use source::MAX_LINE_BYTES;
 pub use write::{write_cloud, write_mesh};

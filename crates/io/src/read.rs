@@ -23,14 +23,60 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Loaded, Error> {
             std::io::Error::other("is a directory, not a file"),
         ));
     }
-    let data = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    let data = crate::source::gather(path, format, file, Some(len))?;
+    read_bytes_as(format, path, &data, opts)
+}
+
+/// Reads a file from `reader`, its format told by `path`'s extension, which also names it in errors;
+/// `len` is the file's length if known. [`read`] is this on the opened file.
+///
+/// Memory stays bounded by the real content: a text line (or a text header's line) longer than
+/// [`crate::MAX_LINE_BYTES`] stops the read, and a reader that ends before `len` bytes or goes on
+/// past them (a file truncated or grown while it was read) is an error.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_from(
+    path: &Path,
+    reader: impl std::io::Read,
+    len: Option<u64>,
+    opts: &ReadOptions,
+) -> Result<Loaded, Error> {
+    let format = Format::from_path(path).ok_or_else(|| Error::UnknownFormat {
+        path: path.to_path_buf(),
+    })?;
+    let data = crate::source::gather(path, format, reader, len)?;
+    read_bytes_as(format, path, &data, opts)
+}
+
+/// Reads a file's bytes already in memory, its format told by `path`'s extension, which also names
+/// the file in errors. [`read`] is this after reading the file.
+///
+/// # Errors
+/// As [`read`], without the [`Error::Io`] ones.
+pub fn read_bytes(path: &Path, data: &[u8], opts: &ReadOptions) -> Result<Loaded, Error> {
+    let format = Format::from_path(path).ok_or_else(|| Error::UnknownFormat {
+        path: path.to_path_buf(),
+    })?;
+    crate::source::check_lines(path, format, data)?;
+    read_bytes_as(format, path, data, opts)
+}
+
+fn read_bytes_as(
+    format: Format,
+    path: &Path,
+    data: &[u8],
+    opts: &ReadOptions,
+) -> Result<Loaded, Error> {
     let mut loaded = match format {
-        Format::Ply => crate::ply::read(path, &data)?,
-        Format::Pcd => crate::pcd::read(path, &data)?,
-        Format::Xyz => crate::xyz::read(path, &data)?,
-        Format::Stl => crate::stl::read(path, &data)?,
-        Format::Obj => crate::obj::read(path, &data)?,
-        Format::E57 => crate::e57::read(path, &data)?,
+        Format::Ply => crate::ply::read(path, data)?,
+        Format::Pcd => crate::pcd::read(path, data)?,
+        Format::Xyz => crate::xyz::read(path, data)?,
+        Format::Stl => crate::stl::read(path, data)?,
+        Format::Obj => crate::obj::read(path, data)?,
+        Format::E57 => crate::e57::read(path, data)?,
     };
     loaded.format = Some(format);
     handle_invalid(path, &mut loaded, opts)?;

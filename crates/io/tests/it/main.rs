@@ -2,6 +2,7 @@
 
 mod depth;
 mod e57;
+mod hostile;
 mod obj;
 mod pcd;
 mod ply;

@@ -1,0 +1,6 @@
+//! The STL reader on arbitrary bytes.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    cellscan_fuzz::read_and_check("fuzz.stl", data);
+});
