@@ -71,6 +71,16 @@ pub enum Error {
         /// Attribute name (`normals`, ...).
         attribute: &'static str,
     },
+    /// A chunk of a stream carries other attributes (normals, colors, intensities) than the first.
+    #[error(
+        "{step}: the chunk starting at point {first_point} carries other attributes than the first chunk"
+    )]
+    AttributeMismatch {
+        /// The filter that was asked to run.
+        step: &'static str,
+        /// Index in the stream of the chunk's first point.
+        first_point: u64,
+    },
     /// The spatial index was not built from this cloud (different number of points).
     #[error("{step}: the spatial index holds {index_len} points, the cloud has {cloud_len}")]
     IndexMismatch {

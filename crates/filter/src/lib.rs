@@ -1,4 +1,4 @@
-//! Point cloud preprocessing: voxel-average and uniform/random downsampling, mean filters, statistical
+//! Point cloud preprocessing: voxel-average (in memory or streamed in chunks) and uniform/random downsampling, mean filters, statistical
 //! and radius outlier removal, crops, normals, GICP covariances, RANSAC planes and Euclidean clusters.
 //!
 //! Every filter takes a [`PointCloud`](cellscan_cloud::PointCloud), a `*Params` struct with documented
@@ -29,6 +29,8 @@ mod statistical_outlier;
 #[cfg(test)]
 mod testing;
 mod voxel_downsample;
+mod voxel_mean;
+mod voxel_stream;
 
 pub use cluster::{ClusterParams, euclidean_clusters, largest_cluster};
 pub use covariances::{
@@ -53,3 +55,4 @@ pub use ransac_plane::{
 };
 pub use statistical_outlier::{StatisticalOutlierParams, statistical_outlier_removal};
 pub use voxel_downsample::{VoxelAnchor, VoxelDownsampleParams, voxel_downsample};
+pub use voxel_stream::VoxelStream;

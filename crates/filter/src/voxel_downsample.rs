@@ -4,9 +4,10 @@
 //! `(key, index)` pairs are sorted, and each run of equal keys is reduced to its mean. The output is
 //! therefore deterministic and ordered by voxel key (x fastest, then y, then z), whatever the thread count.
 
+use crate::voxel_mean::{VoxelCloud, VoxelMean, cell_of};
 use crate::{Error, check};
 use cellscan_cloud::PointCloud;
-use cellscan_geom::{Point3, Point3f, Vec3f};
+use cellscan_geom::{Point3, Point3f};
 use rayon::prelude::*;
 
 const STEP: &str = "voxel_downsample";
@@ -91,10 +92,57 @@ pub(crate) fn voxel_runs(
     let s = params.voxel_size_m;
     check::positive(step, "voxel_size_m", s)?;
     let (min, max) = bounds(&cloud.positions);
-    let origin = match params.anchor {
-        VoxelAnchor::FrameOrigin => Point3::origin(),
-        VoxelAnchor::MinBound => Point3::from(min.coords - nalgebra::Vector3::repeat(0.5 * s)),
-        VoxelAnchor::Point(o) => o,
+    let origin = grid_origin(params, Some(min), step)?;
+    let (lo, dims) = grid_dims(min, max, &origin, s, step)?;
+    let mut keyed: Vec<(u64, u32)> = cloud
+        .positions
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut ix = [0u64; 3];
+            let cells = cell_of(p, &origin, s);
+            for k in 0..3 {
+                // Rounding is monotone, so min <= p <= max gives lo <= cell(p) <= hi.
+                let c = cells[k] as i64 - lo[k];
+                ix[k] = (c.max(0) as u64).min(dims[k] - 1);
+            }
+            (ix[0] + dims[0] * (ix[1] + dims[1] * ix[2]), i as u32)
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    let mut starts = Vec::with_capacity(keyed.len() / 4 + 2);
+    starts.push(0);
+    for i in 1..keyed.len() {
+        if keyed[i].0 != keyed[i - 1].0 {
+            starts.push(i);
+        }
+    }
+    starts.push(keyed.len());
+    let order = keyed.into_par_iter().map(|(_, i)| i).collect();
+    Ok(VoxelRuns { order, starts })
+}
+
+/// The grid's origin `o` for `params.anchor`; [`VoxelAnchor::MinBound`] needs the cloud's minimum
+/// corner `min` (per-axis minimum of the `f32` coordinates).
+pub(crate) fn grid_origin(
+    params: &VoxelDownsampleParams,
+    min: Option<Point3>,
+    step: &'static str,
+) -> Result<Point3, Error> {
+    let origin = match (params.anchor, min) {
+        (VoxelAnchor::FrameOrigin, _) => Point3::origin(),
+        (VoxelAnchor::MinBound, Some(min)) => {
+            Point3::from(min.coords - nalgebra::Vector3::repeat(0.5 * params.voxel_size_m))
+        }
+        (VoxelAnchor::MinBound, None) => {
+            return Err(Error::InvalidParameter {
+                step,
+                name: "anchor",
+                value: f64::NAN,
+                reason: "a grid anchored at the minimum bound needs the bound before the points",
+            });
+        }
+        (VoxelAnchor::Point(o), _) => o,
     };
     if !(origin.x.is_finite() && origin.y.is_finite() && origin.z.is_finite()) {
         return Err(Error::InvalidParameter {
@@ -104,8 +152,22 @@ pub(crate) fn voxel_runs(
             reason: "the anchor point must be finite",
         });
     }
+    Ok(origin)
+}
+
+/// The lowest cell and the cells per axis of the grid from `origin` that covers `[min, max]`; each
+/// must fit an `i64` and their product a `u64`.
+///
+/// # Errors
+/// [`Error::GridOverflow`].
+pub(crate) fn grid_dims(
+    min: Point3,
+    max: Point3,
+    origin: &Point3,
+    s: f64,
+    step: &'static str,
+) -> Result<([i64; 3], [u64; 3]), Error> {
     let cell = |v: f64, k: usize| ((v - origin[k]) / s).floor();
-    // Cells per axis; each must fit an i64 and their product a u64.
     const LIMIT: f64 = 4.0e18; // < 2^62, so the subtraction below cannot overflow i64
     let mut lo = [0i64; 3];
     let mut dims = [0u64; 3];
@@ -125,31 +187,7 @@ pub(crate) fn voxel_runs(
     if total.is_none() {
         return Err(overflow(step, s, min, max, cells));
     }
-    let mut keyed: Vec<(u64, u32)> = cloud
-        .positions
-        .par_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let mut ix = [0u64; 3];
-            for k in 0..3 {
-                // Rounding is monotone, so min <= p <= max gives lo <= cell(p) <= hi.
-                let c = cell(f64::from(p[k]), k) as i64 - lo[k];
-                ix[k] = (c.max(0) as u64).min(dims[k] - 1);
-            }
-            (ix[0] + dims[0] * (ix[1] + dims[1] * ix[2]), i as u32)
-        })
-        .collect();
-    keyed.par_sort_unstable();
-    let mut starts = Vec::with_capacity(keyed.len() / 4 + 2);
-    starts.push(0);
-    for i in 1..keyed.len() {
-        if keyed[i].0 != keyed[i - 1].0 {
-            starts.push(i);
-        }
-    }
-    starts.push(keyed.len());
-    let order = keyed.into_par_iter().map(|(_, i)| i).collect();
-    Ok(VoxelRuns { order, starts })
+    Ok((lo, dims))
 }
 
 fn overflow(step: &'static str, s: f64, min: Point3, max: Point3, cells: [f64; 3]) -> Error {
@@ -189,77 +227,36 @@ pub(crate) fn bounds(points: &[Point3f]) -> (Point3, Point3) {
     (f(lo), f(hi))
 }
 
-/// One output point per run: mean position, re-normalised mean normal, mean color and intensity.
+/// One output point per run, through the accumulator the streaming path uses; runs are reduced in
+/// parallel a block at a time, so only a block of sums is held beside the output.
 fn reduce_runs(cloud: &PointCloud, runs: &VoxelRuns) -> PointCloud {
+    const BLOCK: usize = 1 << 16;
     let n_voxels = runs.starts.len() - 1;
-    let run = |v: usize| &runs.order[runs.starts[v]..runs.starts[v + 1]];
-    let mean3 = |idx: &[u32], get: &(dyn Fn(usize) -> [f32; 3] + Sync)| {
-        let mut sum = [0f64; 3];
-        for &i in idx {
-            let v = get(i as usize);
-            for k in 0..3 {
-                sum[k] += f64::from(v[k]);
-            }
-        }
-        let inv = 1.0 / idx.len() as f64;
-        [
-            (sum[0] * inv) as f32,
-            (sum[1] * inv) as f32,
-            (sum[2] * inv) as f32,
-        ]
-    };
-    let positions = (0..n_voxels)
-        .into_par_iter()
-        .map(|v| Point3f::from(mean3(run(v), &|i| cloud.positions[i].coords.into())))
-        .collect();
-    let normals = cloud.normals.as_ref().map(|normals| {
-        (0..n_voxels)
+    let mut out = VoxelCloud::new(cloud.attributes(), n_voxels);
+    let mut block = Vec::with_capacity(BLOCK.min(n_voxels));
+    for first in (0..n_voxels).step_by(BLOCK) {
+        (first..(first + BLOCK).min(n_voxels))
             .into_par_iter()
             .map(|v| {
-                let idx = run(v);
-                let m = Vec3f::from(mean3(idx, &|i| normals[i].into()));
-                let norm = m.norm();
-                if norm > 0.0 && norm.is_finite() {
-                    m / norm
-                } else {
-                    normals[idx[0] as usize]
+                let mut m = VoxelMean::default();
+                for &i in &runs.order[runs.starts[v]..runs.starts[v + 1]] {
+                    m.add(cloud, i as usize);
                 }
+                m
             })
-            .collect()
-    });
-    let colors = cloud.colors.as_ref().map(|colors| {
-        (0..n_voxels)
-            .into_par_iter()
-            .map(|v| mean3(run(v), &|i| colors[i]))
-            .collect()
-    });
-    let intensities = cloud.intensities.as_ref().map(|intensities| {
-        (0..n_voxels)
-            .into_par_iter()
-            .map(|v| {
-                let idx = run(v);
-                let sum: f64 = idx
-                    .iter()
-                    .map(|&i| f64::from(intensities[i as usize]))
-                    .sum();
-                (sum / idx.len() as f64) as f32
-            })
-            .collect()
-    });
-    PointCloud {
-        positions,
-        normals,
-        colors,
-        intensities,
-        covariances: None,
-        curvatures: None,
+            .collect_into_vec(&mut block);
+        for m in &block {
+            out.push(m);
+        }
     }
+    out.finish()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::testing::with_threads;
+    use cellscan_geom::Vec3f;
 
     fn params(s: f64, anchor: VoxelAnchor) -> VoxelDownsampleParams {
         VoxelDownsampleParams {
