@@ -2,10 +2,12 @@
 //!
 //! No algorithms live here. Every reader takes the whole file as bytes, checks each count
 //! in a header against the bytes that are really there before it allocates, and reports bad
-//! input as an [`Error`] naming the file and the place (line or byte offset). Every writer
+//! input as an [`Error`] naming the file and the place (line or byte offset). Big binary PLY scans
+//! can be read a chunk at a time instead ([`read_cloud_chunks`]). Every writer
 //! writes to a temporary file beside the target and renames it, so an output is whole or absent.
 
 mod atomic;
+mod chunks;
 mod error;
 mod format;
 mod loaded;
@@ -26,6 +28,7 @@ mod intrinsics;
 mod pose_io;
 
 pub use atomic::write_atomic;
+pub use chunks::{CloudChunks, DEFAULT_CHUNK_POINTS, read_cloud_chunks};
 pub use depth::{
     ColorImage, DepthError, DepthImage, DepthToCloudParams, depth_to_cloud, read_color_image,
     read_depth_image,

@@ -158,6 +158,12 @@ fn shown(s: &str) -> String {
 /// # Errors
 /// [`Error::Parse`] at the header line that is wrong (`Place::Line`).
 pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Header, Error> {
+    parse_head(path, data, data.len())
+}
+
+/// [`parse`] on the first bytes of a file of `file_len` bytes (`data` holds at least the header):
+/// the counts are checked against the file's length, not against `data`.
+pub(crate) fn parse_head(path: &Path, data: &[u8], file_len: usize) -> Result<Header, Error> {
     let err = |line: usize, msg: String| Error::parse(path, Place::Line(line), msg);
     if data.is_empty() {
         return Err(err(
@@ -331,7 +337,7 @@ pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Header, Error> {
         body_start: pos,
         body_line: line_no + 1,
     };
-    check_counts(path, &header, data.len())?;
+    check_counts(path, &header, file_len.max(data.len()))?;
     Ok(header)
 }
 

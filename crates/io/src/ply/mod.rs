@@ -5,10 +5,12 @@
 //! unknown elements are decoded or skipped element by element.
 
 mod body;
+mod chunks;
 mod header;
 mod read;
 mod vertex;
 mod write;
 
+pub(crate) use chunks::PlyChunks;
 pub(crate) use read::read;
 pub(crate) use write::write;
