@@ -89,17 +89,22 @@ pub(crate) fn parse_text_matrix(text: &str) -> Result<Mat4, PoseError> {
     let mut values = Vec::with_capacity(16);
     for (line_no, line) in text.lines().enumerate() {
         let content = line.split('#').next().unwrap_or("");
+        // (byte offset, column in characters) of the token being read: slicing by byte offset keeps
+        // a long line linear (a million tokens on one line is an error in milliseconds).
         let mut start = None;
-        for (col, ch) in content.chars().chain(std::iter::once(' ')).enumerate() {
+        let chars = content
+            .char_indices()
+            .chain(std::iter::once((content.len(), ' ')));
+        for (col, (byte, ch)) in chars.enumerate() {
             let sep = ch.is_whitespace() || matches!(ch, ',' | ';' | '[' | ']');
             match (sep, start) {
-                (false, None) => start = Some(col),
-                (true, Some(s)) => {
-                    let token: String = content.chars().skip(s).take(col - s).collect();
+                (false, None) => start = Some((byte, col)),
+                (true, Some((b, s))) => {
+                    let token = &content[b..byte];
                     let bad = |reason: &str| PoseError::Token {
                         line: line_no + 1,
                         column: s + 1,
-                        token: token.clone(),
+                        token: token.to_string(),
                         reason: reason.to_string(),
                     };
                     let x: f64 = token.parse().map_err(|_| bad("is not a number"))?;

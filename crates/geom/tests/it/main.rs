@@ -1,5 +1,7 @@
 //! Integration tests of cellscan-geom through its public API, on published poses.
 
+mod hostile;
+
 use cellscan_geom::{
     LengthUnit, PoseError, RobotConvention, format_pose_json, parse_pose, pose_difference,
 };
