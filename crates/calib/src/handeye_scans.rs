@@ -121,21 +121,29 @@ fn component(n: usize, anchor: usize, edges: &[(usize, usize)]) -> Vec<usize> {
 /// # Errors
 /// [`CalibError::Scans`] naming the file and what cellscan-recon found wrong in it.
 pub fn load_scans(path: &std::path::Path) -> Result<ViewSet, CalibError> {
-    ViewSet::load(path).map_err(|e| scans_err(path.display().to_string(), e))
+    // cellscan-recon's errors already name the file (and the place in it).
+    ViewSet::load(path).map_err(|e| scans_err("view set", e))
 }
 
 /// Calibrates the camera from scans of a fixed object (see the module doc). The view set's rig says
 /// the mount and gives the starting X; every view needs its `base_from_flange`.
 ///
 /// # Errors
-/// [`CalibError::Scans`] for a rig without robot poses, a view without `base_from_flange`, a view that
-/// cannot be read or keeps too few points, or too few views registered to each other; the errors of
-/// [`calibrate`] for the AX = XB stage.
+/// [`CalibError::Scans`] for a rig without robot poses, fewer than 3 views, a view without
+/// `base_from_flange`, a view that cannot be read or keeps too few points, or too few views
+/// registered to each other; the errors of [`calibrate`] for the AX = XB stage.
 pub fn calibrate_from_scans(set: &ViewSet, params: &ScanParams) -> Result<ScanReport, CalibError> {
     let (mount, start) = rig_guess(set)?;
     let n = set.views.len();
     if n < 3 {
-        return Err(CalibError::TooFewStations { needed: 3, got: n });
+        let file = set
+            .file
+            .as_ref()
+            .map_or_else(|| "views".to_string(), |f| f.display().to_string());
+        return Err(scans_err(
+            file,
+            format!("{n} views, at least 3 are needed (robot poses rotating about different axes)"),
+        ));
     }
     let flange: Vec<Iso3> = set
         .views

@@ -1,4 +1,4 @@
-//! `cellscan handeye` on exact synthetic stations and on the camodocal pairs.
+//! `cellscan handeye` on exact synthetic stations, the camodocal pairs and simulated scans.
 
 use crate::util::{cellscan, shared_data, stderr};
 use cellscan_geom::{Iso3, Vec3, pose_difference};
@@ -75,4 +75,145 @@ fn camodocal_pairs_read_and_bad_input_is_exit_code_2() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["stations"].as_array().unwrap().len(), 42);
     assert!(json["result"]["flange_from_target"]["matrix"].is_array());
+}
+
+/// An eye-in-hand cell for `--scans`: the door panel on a table with a block, 8 low-resolution
+/// views, the robot's poses exact (its error would go straight into X).
+const SCAN_SCENE: &str = r#"
+name = "handeye_scans"
+[[objects]]
+name = "door"
+role = "part"
+shape = { kind = "panel", cell_m = 0.004 }
+position_m = [0.40, 0.0, 0.09]
+rpy_deg = [0.0, 0.0, 90.0]
+[[objects]]
+name = "table_top"
+shape = { kind = "box", size_m = [0.8, 1.0, 0.04] }
+position_m = [0.15, -0.5, -0.04]
+[[objects]]
+name = "block"
+shape = { kind = "box", size_m = [0.08, 0.08, 0.08] }
+position_m = [0.36, -0.14, 0.0]
+[arm]
+mount = "eye_in_hand"
+camera = { position_m = [0.0, -0.06, 0.05], rpy_deg = [0.0, 0.0, 90.0] }
+error = { rotation_deg = 0.0, translation_mm = 0.0 }
+[camera]
+width = 212
+height = 120
+[views]
+kind = "hemisphere"
+count = 8
+radius_m = 0.35
+min_elevation_deg = 50.0
+max_elevation_deg = 80.0
+"#;
+
+fn path_str(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn pose_json(a_from_b: &Iso3) -> serde_json::Value {
+    serde_json::from_str(&cellscan_geom::format_pose_json(a_from_b, None)).unwrap()
+}
+
+/// Simulates [`SCAN_SCENE`] into `dir/sim`; returns its view set (as JSON) and the true
+/// `flange_from_camera`.
+fn simulated_views(dir: &std::path::Path) -> (serde_json::Value, Iso3) {
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, SCAN_SCENE).unwrap();
+    let sim = dir.join("sim");
+    let out = cellscan(&[
+        "simulate",
+        path_str(&scene),
+        "-o",
+        path_str(&sim),
+        "--seed",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let set: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sim.join("viewset.json")).unwrap()).unwrap();
+    let truth = cellscan_io::read_pose_file(&sim.join("truth/flange_from_camera.json"))
+        .unwrap()
+        .in_metres(cellscan_geom::LengthUnit::Metre);
+    (set, truth)
+}
+
+/// Writes `set` beside the simulator's view set (its relative paths stay valid).
+fn write_views(dir: &std::path::Path, name: &str, set: &serde_json::Value) -> std::path::PathBuf {
+    let path = dir.join("sim").join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(set).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn scans_recover_a_simulated_flange_from_camera_and_bad_views_are_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut set, truth) = simulated_views(dir.path());
+    // A mounting drawing 1.8 degrees and 9.8 mm off.
+    let guess = truth
+        * Iso3::new(
+            Vec3::new(0.006, -0.005, 0.006),
+            Vec3::new(0.018, -0.013, 0.018),
+        );
+    let start = pose_difference(&guess, &truth);
+    assert!(start.rotation_rad.to_degrees() > 1.5 && start.translation_m > 0.009);
+    set["flange_from_camera"] = pose_json(&guess);
+    let views = write_views(dir.path(), "guess.json", &set);
+    let out_path = dir.path().join("he.json");
+    let out = cellscan(&[
+        "handeye",
+        "--scans",
+        path_str(&views),
+        "--voxel",
+        "0.006",
+        "-o",
+        path_str(&out_path),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    assert_eq!(json["mount"], "eye_in_hand", "{json}");
+    assert_eq!(json["views_used"].as_array().unwrap().len(), 8, "{json}");
+    let x = cellscan_geom::parse_pose(&json["result"]["flange_from_camera"].to_string())
+        .unwrap()
+        .a_from_b;
+    let d = pose_difference(&x, &truth);
+    eprintln!(
+        "handeye --scans: {:.4} deg {:.3} mm from the truth (start {:.2} deg {:.2} mm)",
+        d.rotation_rad.to_degrees(),
+        d.translation_m * 1e3,
+        start.rotation_rad.to_degrees(),
+        start.translation_m * 1e3
+    );
+    assert!(
+        d.rotation_rad.to_degrees() < 0.2 && d.translation_m < 0.001,
+        "{d:?}"
+    );
+
+    // Fewer than 3 views.
+    let mut two = set.clone();
+    two["views"] = serde_json::Value::Array(set["views"].as_array().unwrap()[..2].to_vec());
+    let two = write_views(dir.path(), "two.json", &two);
+    let out = cellscan(&["handeye", "--scans", path_str(&two)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("2 views, at least 3"),
+        "{}",
+        stderr(&out)
+    );
+
+    // A view whose cloud file is missing: named.
+    let mut missing = set.clone();
+    missing["views"][3]["cloud"] = "views/gone_003.ply".into();
+    let missing = write_views(dir.path(), "missing.json", &missing);
+    let out = cellscan(&["handeye", "--scans", path_str(&missing)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("gone_003.ply") && stderr(&out).contains("views[3]"),
+        "{}",
+        stderr(&out)
+    );
 }
