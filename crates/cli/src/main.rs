@@ -14,6 +14,7 @@ mod output;
 use clap::{CommandFactory, FromArgMatches};
 
 fn main() -> std::process::ExitCode {
+    job::exit_with_runner();
     let matches = args::Cli::command().get_matches();
     let mut cli = match args::Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,

@@ -1,12 +1,24 @@
-//! Whole-or-absent output files: write to a temporary file beside the target, then rename.
+//! Whole-or-absent output files: write to a temporary file beside the target, sync it, rename it
+//! over the target, sync the folder.
+//!
+//! A process killed mid-write (SIGKILL, power loss) leaves at most a hidden temporary file,
+//! `.<name>.tmp-<pid>-<n>`, never a half-written `<name>`: a reader of `<name>` sees the old file
+//! or the new one. [`is_temporary`] recognises those leftovers and [`remove_temporaries`] sweeps
+//! them from an output folder (as `cellscan run` does before it resumes a job).
 
 use crate::Error;
+use std::ffi::OsStr;
 use std::io::{BufWriter, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Temporary files started by this process, so two writes of one path from two threads never share one.
+static NEXT: AtomicU64 = AtomicU64::new(0);
 
 /// Writes `path` through `fill`, atomically: the bytes go to a hidden temporary file in the same
-/// folder, which is flushed, synced and renamed over `path` only when `fill` succeeded. On any error
-/// the temporary file is removed and an existing `path` is left untouched.
+/// folder, which is flushed, synced and renamed over `path` only when `fill` succeeded (the folder
+/// is then synced too, so the rename survives a power loss). On any error the temporary file is
+/// removed and an existing `path` is left untouched.
 ///
 /// # Errors
 /// [`Error::Io`] naming `path` when creating, writing or renaming fails.
@@ -25,9 +37,10 @@ pub fn write_atomic(
         )
     })?;
     let tmp = dir.join(format!(
-        ".{}.tmp-{}",
+        ".{}.tmp-{}-{}",
         name.to_string_lossy(),
-        std::process::id()
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::Relaxed)
     ));
     let result = (|| {
         let file = std::fs::File::create(&tmp)?;
@@ -42,7 +55,58 @@ pub fn write_atomic(
         let _ = std::fs::remove_file(&tmp);
         return Err(Error::io(path, e));
     }
+    // The rename is in place for every reader already; syncing the folder only makes it durable,
+    // and some file systems cannot open or sync a folder: not worth failing the write for.
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
     Ok(())
+}
+
+/// Whether `name` is a temporary file of [`write_atomic`] (`.<name>.tmp-<pid>-<n>`), which a
+/// killed writer may leave behind.
+pub fn is_temporary(name: &OsStr) -> bool {
+    let Some(name) = name.to_str() else {
+        return false;
+    };
+    let Some(rest) = name.strip_prefix('.') else {
+        return false;
+    };
+    let Some((stem, tail)) = rest.rsplit_once(".tmp-") else {
+        return false;
+    };
+    let mut parts = tail.split('-');
+    let numeric =
+        |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    !stem.is_empty() && numeric(parts.next()) && numeric(parts.next()) && parts.next().is_none()
+}
+
+/// Removes every [`write_atomic`] temporary file under `dir` (its sub-folders too, symbolic links
+/// not followed) and returns how many went. Call it only when no other process writes there.
+///
+/// # Errors
+/// [`Error::Io`] when a folder cannot be listed or a temporary file cannot be removed.
+pub fn remove_temporaries(dir: &Path) -> Result<usize, Error> {
+    let mut removed = 0;
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        let entries = std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))?;
+        for entry in entries {
+            let entry = entry.map_err(|e| Error::io(&d, e))?;
+            let path = entry.path();
+            let kind = entry.file_type().map_err(|e| Error::io(&path, e))?;
+            if kind.is_dir() {
+                todo.push(path);
+            } else if kind.is_file() && is_temporary(&entry.file_name()) {
+                match std::fs::remove_file(&path) {
+                    Ok(()) => removed += 1,
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                    Err(e) => return Err(Error::io(&path, e)),
+                }
+            }
+        }
+    }
+    Ok(removed)
 }
 
 #[cfg(test)]
@@ -63,5 +127,60 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         write_atomic(&path, |w| w.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+    }
+
+    #[test]
+    fn the_temporary_is_recognised_while_it_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("cloud.ply");
+        let mut seen = Vec::new();
+        write_atomic(&path, |w| {
+            w.write_all(b"ply")?;
+            for e in std::fs::read_dir(dir.path())? {
+                seen.push(e?.file_name());
+            }
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(seen.len(), 1);
+        assert!(is_temporary(&seen[0]), "{seen:?}");
+        assert!(!is_temporary(OsStr::new("cloud.ply")));
+    }
+
+    #[test]
+    fn temporary_names_are_exact() {
+        for name in [".a.ply.tmp-12-0", ".x.tmp-1-99"] {
+            assert!(is_temporary(OsStr::new(name)), "{name}");
+        }
+        for name in [
+            "a.ply.tmp-12-0",
+            ".a.ply.tmp-12",
+            ".a.ply.tmp-12-x",
+            ".tmp-1-2",
+            ".a.tmp-1-2-3",
+            ".a.ply",
+            ".a.ply.tmp--1",
+        ] {
+            assert!(!is_temporary(OsStr::new(name)), "{name}");
+        }
+    }
+
+    #[test]
+    fn leftovers_are_swept_and_outputs_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let sub = dir.path().join("filter");
+        std::fs::create_dir(&sub).unwrap();
+        std::fs::write(dir.path().join(".report.json.tmp-7-0"), "half").unwrap();
+        std::fs::write(sub.join(".v0.ply.tmp-7-3"), "half").unwrap();
+        std::fs::write(sub.join("v0.ply"), "whole").unwrap();
+        std::fs::write(sub.join(".hidden"), "mine").unwrap();
+        assert_eq!(remove_temporaries(dir.path()).unwrap(), 2);
+        let mut left: Vec<String> = std::fs::read_dir(&sub)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".hidden", "v0.ply"]);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }

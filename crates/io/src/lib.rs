@@ -27,7 +27,7 @@ mod depth;
 mod intrinsics;
 mod pose_io;
 
-pub use atomic::write_atomic;
+pub use atomic::{is_temporary, remove_temporaries, write_atomic};
 pub use chunks::{CloudChunks, DEFAULT_CHUNK_POINTS, read_cloud_chunks};
 pub use depth::{
     ColorImage, DepthError, DepthImage, DepthToCloudParams, depth_to_cloud, read_color_image,

@@ -34,7 +34,8 @@ impl Reconstruction {
     }
 
     /// Per view its correction, fit to the model and whether it was isolated; per edge its fitness,
-    /// RMSE and status; overall the model's points, the graph's cost and the time per stage.
+    /// RMSE and status; overall the model's points and the graph's cost. No wall times (they are in
+    /// [`Reconstruction::timing`]): the same views give the same bytes.
     pub fn report_json(&self) -> Value {
         let views: Vec<Value> = self
             .views
@@ -68,7 +69,6 @@ impl Reconstruction {
                 })
             })
             .collect();
-        let t = &self.timing;
         json!({
             "model_points": self.model.len(),
             "views": views,
@@ -76,9 +76,6 @@ impl Reconstruction {
             "graph": {
                 "initial_cost": self.graph.initial_cost, "final_cost": self.graph.final_cost,
                 "iterations": self.graph.iterations,
-            },
-            "timing_s": {
-                "preprocess": t.preprocess_s, "pairwise": t.pairwise_s, "graph": t.graph_s, "fusion": t.fusion_s,
             },
         })
     }

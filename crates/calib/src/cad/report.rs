@@ -161,7 +161,8 @@ fn status_text(s: &CornerStatus) -> String {
 
 impl CadCalibration {
     /// The JSON report: `scan_from_cad` as `{"matrix", "unit"}` in `unit` (the scan's; metres when
-    /// `None`), every corner with its residuals, and the summary. Lengths in `unit`.
+    /// `None`), every corner with its residuals, and the summary. Lengths in `unit`. No wall time
+    /// (it is in the summary's `time_s`): the same scan and CAD give the same bytes.
     pub fn to_json(&self, unit: Option<LengthUnit>) -> Value {
         let k = 1.0 / unit.map_or(1.0, LengthUnit::metres);
         let sym = unit.map_or("m", LengthUnit::symbol);
@@ -210,7 +211,6 @@ impl CadCalibration {
                     "points": d.points, "inliers": d.inliers, "rmse": d.rmse_m * k,
                     "iterations": d.iterations, "moved": d.moved_m * k, "rotated_deg": d.rotated_rad.to_degrees(),
                 })),
-                "time_s": s.time_s,
                 "warnings": s.warnings,
             },
         })
@@ -228,8 +228,8 @@ impl CadCalibration {
         let mut md = String::from("# Cell calibration against CAD\n\n");
         let _ = writeln!(
             md,
-            "{} of {} CAD corners found in the scan, {} used; start: {}; {} passes; {:.2} s. Lengths in {sym}.\n",
-            s.found, s.cad_corners, s.used, s.start, s.iterations, s.time_s
+            "{} of {} CAD corners found in the scan, {} used; start: {}; {} passes. Lengths in {sym}.\n",
+            s.found, s.cad_corners, s.used, s.start, s.iterations
         );
         md.push_str("| No. | corner | CAD (x, y, z) | scan (x, y, z) | before | after | leave-one-out | σ | status |\n");
         md.push_str("|---:|---|---|---|---:|---:|---:|---:|---|\n");

@@ -60,11 +60,22 @@ pub fn plan_report(job: &Job, done: &[StageOutcome]) -> Result<Stage> {
             .filter_map(|p| read_json(p))
             .next_back()
             .map(summary_of);
-        let ran = if outcome.ran { "ran" } else { "up to date" };
+        // No wall times and no "ran" / "up to date" here: a resumed job's report is the same
+        // bytes as an uninterrupted one's (the times are in cellscan.log).
+        let files: Vec<String> = outcome
+            .outputs
+            .iter()
+            .map(|p| {
+                p.strip_prefix(&job.output)
+                    .unwrap_or(p)
+                    .to_string_lossy()
+                    .replace('\\', "/")
+            })
+            .collect();
         stages.push(json!({
             "name": outcome.name,
             "status": "ok",
-            "rows": [["run", ran], ["seconds", format!("{:.1}", outcome.seconds)]],
+            "rows": [["outputs", files.join(", ")]],
             "summary": summary,
         }));
     }

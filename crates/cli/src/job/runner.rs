@@ -3,16 +3,20 @@
 //!
 //! A stage counts as done only once its record is written, after every output is in place, and
 //! each verb writes its files whole or not at all: a run killed at any moment leaves the earlier
-//! stages done and the interrupted one to be run again by the next `cellscan run`.
+//! stages done and the interrupted one to be resumed by the next `cellscan run`, which re-runs
+//! only the commands of it that had not completed. The verbs die with the runner
+//! ([`super::child`]); one run at a time holds the output folder (`.cellscan/lock`), and it
+//! sweeps the temporary files a killed writer left before it starts.
 
+use super::child::run_tied;
 use super::file::Job;
 use super::plan::{STAGES, plan};
+use super::progress::{StageProgress, progress_path};
 use super::report_data;
 use super::stage::{Stage, StageFailed, StageRecord};
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
 /// How a run talks.
@@ -84,6 +88,8 @@ fn quoted(cmd: &[String]) -> String {
 pub fn run_job(job: &Job, opts: RunOptions) -> Result<Vec<StageOutcome>> {
     std::fs::create_dir_all(job.output.join(".cellscan"))
         .with_context(|| format!("creating {}", job.output.display()))?;
+    let _lock = lock_output(&job.output)?;
+    cellscan_io::remove_temporaries(&job.output)?;
     let mut log = Log::open(&job.output)?;
     log.line(&format!("== cellscan run {}", job.file.display()));
     let exe = std::env::current_exe().context("locating the cellscan binary")?;
@@ -139,6 +145,28 @@ pub fn run_job(job: &Job, opts: RunOptions) -> Result<Vec<StageOutcome>> {
     }
 }
 
+/// Holds `<output>/.cellscan/lock` for the run (released when the process ends, however it ends).
+fn lock_output(output: &Path) -> Result<std::fs::File> {
+    let path = output.join(".cellscan").join("lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(crate::exit::BadInput(format!(
+            "{}: another `cellscan run` is using this output folder",
+            output.display()
+        ))
+        .into()),
+        Err(std::fs::TryLockError::Error(e)) => {
+            Err(anyhow::Error::new(e).context(format!("locking {}", path.display())))
+        }
+    }
+}
+
 fn run_stage(
     exe: &Path,
     job: &Job,
@@ -171,12 +199,18 @@ fn run_stage(
         }
     }
     let start = Instant::now();
-    for cmd in &stage.commands {
+    let progress_file = progress_path(&job.output, stage.name);
+    let mut progress = StageProgress::load(&progress_file, &fingerprint);
+    if opts.force {
+        progress.done.clear();
+    }
+    for (i, cmd) in stage.commands.iter().enumerate() {
+        if progress.can_skip(i, cmd, &job.output) {
+            log.line(&format!("-- {}: done before: {}", stage.name, quoted(cmd)));
+            continue;
+        }
         log.line(&format!("-- {}: {}", stage.name, quoted(cmd)));
-        let out = Command::new(exe)
-            .args(cmd)
-            .output()
-            .with_context(|| format!("stage `{}`: starting {}", stage.name, exe.display()))?;
+        let out = run_tied(exe, cmd).with_context(|| format!("stage `{}`", stage.name))?;
         let (stdout, stderr) = (
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr),
@@ -196,6 +230,9 @@ fn run_stage(
             }
             .into());
         }
+        if stage.commands.len() > 1 {
+            progress.mark(i, &progress_file)?;
+        }
     }
     if let Some(missing) = stage.outputs.iter().find(|p| !p.is_file()) {
         anyhow::bail!(
@@ -213,6 +250,7 @@ fn run_stage(
     };
     let text = serde_json::to_string_pretty(&record)?;
     cellscan_io::write_atomic(&record_path, |w| w.write_all(text.as_bytes()))?;
+    let _ = std::fs::remove_file(&progress_file);
     Ok(StageOutcome {
         name: stage.name,
         ran: true,
