@@ -81,8 +81,21 @@ pub fn is_temporary(name: &OsStr) -> bool {
     !stem.is_empty() && numeric(parts.next()) && numeric(parts.next()) && parts.next().is_none()
 }
 
+/// The process id in a temporary file's name.
+fn writer_pid(name: &OsStr) -> Option<u32> {
+    let tail = name.to_str()?.rsplit_once(".tmp-")?.1;
+    tail.split('-').next()?.parse().ok()
+}
+
+/// Whether process `pid` is running (on Linux; elsewhere every writer counts as gone).
+fn is_running(pid: u32) -> bool {
+    cfg!(target_os = "linux") && Path::new("/proc").join(pid.to_string()).exists()
+}
+
 /// Removes every [`write_atomic`] temporary file under `dir` (its sub-folders too, symbolic links
-/// not followed) and returns how many went. Call it only when no other process writes there.
+/// not followed) whose writer is no longer running, and returns how many went. On Linux the
+/// temporaries of running processes are left alone; elsewhere call it only when no other process
+/// writes under `dir`.
 ///
 /// # Errors
 /// [`Error::Io`] when a folder cannot be listed or a temporary file cannot be removed.
@@ -97,7 +110,10 @@ pub fn remove_temporaries(dir: &Path) -> Result<usize, Error> {
             let kind = entry.file_type().map_err(|e| Error::io(&path, e))?;
             if kind.is_dir() {
                 todo.push(path);
-            } else if kind.is_file() && is_temporary(&entry.file_name()) {
+            } else if kind.is_file()
+                && is_temporary(&entry.file_name())
+                && !writer_pid(&entry.file_name()).is_some_and(is_running)
+            {
                 match std::fs::remove_file(&path) {
                     Ok(()) => removed += 1,
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -170,11 +186,17 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let sub = dir.path().join("filter");
         std::fs::create_dir(&sub).unwrap();
-        std::fs::write(dir.path().join(".report.json.tmp-7-0"), "half").unwrap();
-        std::fs::write(sub.join(".v0.ply.tmp-7-3"), "half").unwrap();
+        std::fs::write(dir.path().join(".report.json.tmp-3999999999-0"), "half").unwrap();
+        std::fs::write(sub.join(".v0.ply.tmp-3999999999-3"), "half").unwrap();
         std::fs::write(sub.join("v0.ply"), "whole").unwrap();
         std::fs::write(sub.join(".hidden"), "mine").unwrap();
+        // A temporary of a running writer (this process) stays, on Linux.
+        let live = format!(".v1.ply.tmp-{}-0", std::process::id());
+        std::fs::write(sub.join(&live), "being written").unwrap();
         assert_eq!(remove_temporaries(dir.path()).unwrap(), 2);
+        if cfg!(target_os = "linux") {
+            std::fs::remove_file(sub.join(&live)).unwrap();
+        }
         let mut left: Vec<String> = std::fs::read_dir(&sub)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

@@ -19,7 +19,7 @@ const TIMES: [&str; 3] = ["ms", "seconds", "mb_per_s"];
 
 /// The shared inputs: `sim/` (the small cell), `job.toml`, `panel.ply`, in the test target's
 /// scratch folder.
-fn fixture() -> &'static Path {
+pub fn fixture() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("determinism");
@@ -41,6 +41,15 @@ fn fixture() -> &'static Path {
         assert!(out.status.success(), "{}", stderr(&out));
         dir
     })
+}
+
+/// A copy of the fixture's job writing into `<fixture>/<name>_out`; returns the job file.
+pub fn job_copy(name: &str) -> PathBuf {
+    let job = fixture().join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(fixture().join("job.toml")).unwrap();
+    let text = text.replace("output = \"out\"", &format!("output = \"{name}_out\""));
+    std::fs::write(&job, text).unwrap();
+    job
 }
 
 /// A file of the fixture, as an argument.
@@ -445,14 +454,8 @@ fn report_is_deterministic() {
 
 #[test]
 fn run_is_deterministic() {
-    let job = fixture().join("job_run.toml");
-    let text = std::fs::read_to_string(fixture().join("job.toml")).unwrap();
-    std::fs::write(
-        &job,
-        text.replace("output = \"out\"", "output = \"out_run\""),
-    )
-    .unwrap();
-    same_at_1_and_2_threads(&["run", s(&job), "--quiet"], &[fixture().join("out_run")]);
+    let job = job_copy("run");
+    same_at_1_and_2_threads(&["run", s(&job), "--quiet"], &[fixture().join("run_out")]);
 }
 
 #[test]

@@ -7,6 +7,7 @@
 //! stage's record with its wall time, the progress of an unfinished one, the lock). Every output
 //! of every stage is compared byte for byte.
 
+use crate::determinism::{fixture, job_copy};
 use crate::util::{cellscan, stderr};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -296,8 +297,9 @@ fn check_after_kill(out: &Path, reference: &BTreeMap<PathBuf, Vec<u8>>, what: &s
 #[test]
 fn killed_runs_leave_whole_outputs_and_resume_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let job = small_job(dir.path());
-    let out = dir.path().join("out");
+    let job = job_copy("interrupt");
+    let out = fixture().join("interrupt_out");
+    let _ = std::fs::remove_dir_all(&out);
     let job_arg = job.to_str().unwrap();
 
     // The uninterrupted run: the bytes every later state is held to.
@@ -425,4 +427,38 @@ fn killed_runs_leave_whole_outputs_and_resume_to_the_same_bytes() {
             rel.display()
         );
     }
+}
+
+#[test]
+fn a_second_run_on_the_same_folder_is_refused() {
+    let job = job_copy("locked");
+    let out = fixture().join("locked_out");
+    let _ = std::fs::remove_dir_all(&out);
+    let mut first = Command::new(env!("CARGO_BIN_EXE_cellscan"))
+        .args(["run", job.to_str().unwrap(), "--quiet"])
+        .stdin(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Once the first run is inside the job (its first stage done), a second one is turned away.
+    let begun = Instant::now();
+    while !out.join(".cellscan/handeye.json").is_file() && begun.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let second = cellscan(&["run", job.to_str().unwrap()]);
+    let still_running = first.try_wait().unwrap().is_none();
+    let text = stderr(&second);
+    if still_running {
+        assert_eq!(second.status.code(), Some(2), "{text}");
+        assert!(text.contains("another `cellscan run`"), "{text}");
+    } else {
+        eprintln!("the first run ended before the second started: the lock was not tried");
+    }
+    assert!(first.wait().unwrap().success());
+    let third = cellscan(&["run", job.to_str().unwrap()]);
+    assert!(
+        third.status.success(),
+        "the lock goes with its run: {}",
+        stderr(&third)
+    );
 }
