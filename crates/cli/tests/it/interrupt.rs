@@ -410,13 +410,18 @@ fn killed_runs_leave_whole_outputs_and_resume_to_the_same_bytes() {
         "{attempts} kills in a {total:.2} s job; {temporaries} temporary files left by killed writers"
     );
 
-    // The last run finishes the job: the uninterrupted run's bytes, no temporary file left.
+    // The last run finishes the job: the uninterrupted run's bytes, no temporary file left (not
+    // even one planted as a writer killed mid-write would leave it, with a pid no process has).
+    std::fs::create_dir_all(out.join("paint")).unwrap();
+    let planted = out.join("paint/.path.json.tmp-3999999999-0");
+    std::fs::write(&planted, "{\"passes\": [[").unwrap();
     let done = done_stages(&out);
     let filter_done = filter_commands_done(&out);
     let last = cellscan(&["run", job_arg]);
     let text = stderr(&last);
     assert!(last.status.success(), "{text}");
     check_resumed(&text, &last_log_segment(&out), &done, filter_done);
+    assert!(!planted.exists(), "the stale temporary was swept");
     let resumed = outputs(&snapshot(&out));
     let names = |m: &BTreeMap<PathBuf, Vec<u8>>| m.keys().cloned().collect::<Vec<_>>();
     assert_eq!(names(&resumed), names(&reference));
