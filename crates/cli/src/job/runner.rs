@@ -89,9 +89,16 @@ pub fn run_job(job: &Job, opts: RunOptions) -> Result<Vec<StageOutcome>> {
     std::fs::create_dir_all(job.output.join(".cellscan"))
         .with_context(|| format!("creating {}", job.output.display()))?;
     let _lock = lock_output(&job.output)?;
-    cellscan_io::remove_temporaries(&job.output)?;
     let mut log = Log::open(&job.output)?;
     log.line(&format!("== cellscan run {}", job.file.display()));
+    // Leftovers of writers killed mid-write: hidden, never taken for outputs, but not kept either.
+    match cellscan_io::remove_temporaries(&job.output) {
+        Ok(0) => {}
+        Ok(n) => log.line(&format!(
+            "-- removed {n} temporary files of an interrupted run"
+        )),
+        Err(e) => log.line(&format!("-- could not sweep the temporary files: {e}")),
+    }
     let exe = std::env::current_exe().context("locating the cellscan binary")?;
     let mut outcomes = Vec::new();
     let mut first_failure: Option<anyhow::Error> = None;
