@@ -176,13 +176,23 @@ impl VoxelStream {
                 self.hi[k] = self.hi[k].max(p[k]);
             }
         }
+        // Scans are ordered (a scanner's column, a camera's row): consecutive points mostly share a
+        // voxel, so the last cell's slot is kept and the hash map is asked only when the cell changes.
+        let mut last: Option<(Cell, u32)> = None;
         for (i, cell) in self.scratch.iter().enumerate() {
-            let next = self.means.len() as u32;
-            let slot = *self.slots.entry(*cell).or_insert(next);
-            if slot == next {
-                self.cells.push(*cell);
-                self.means.push(VoxelMean::default());
-            }
+            let slot = match last {
+                Some((c, slot)) if c == *cell => slot,
+                _ => {
+                    let next = self.means.len() as u32;
+                    let slot = *self.slots.entry(*cell).or_insert(next);
+                    if slot == next {
+                        self.cells.push(*cell);
+                        self.means.push(VoxelMean::default());
+                    }
+                    last = Some((*cell, slot));
+                    slot
+                }
+            };
             if let Some(m) = self.means.get_mut(slot as usize) {
                 m.add(chunk, i);
             }
