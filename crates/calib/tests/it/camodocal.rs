@@ -3,8 +3,13 @@
 //! Frame directions found in the file: `T1_i` = `base_from_flange` (ee_link in base_link),
 //! `T2_i` = `camera_from_target` (ar_marker in camera), and the set-up is eye-to-hand: the marker rides
 //! on the arm tip (the published answer is `ArmTipToMarkerTagTransform` = `flange_from_target`), the
-//! camera is fixed. That reading is the only one of the 8 (T1 or T1⁻¹, T2 or T2⁻¹, either mount) whose
-//! stations agree on one `y` (median ≈ 2 mm); the others leave 19 mm to 200 mm.
+//! camera is fixed. Judged by one reading-independent residual (the file's `T2_i` against the one the
+//! fit predicts), the readings fall in two classes: `T2_i = L · T1_i · R` (the documented reading, and
+//! its twin eye-in-hand with `T2` = `target_from_camera`, which the data cannot tell apart: only the
+//! names of L and R differ, R is the published matrix's place in both) fits to a 2.4 mm / 1.9° median;
+//! every other (T1 or T1⁻¹, T2 or T2⁻¹, either mount) leaves 120-210 mm and about 20°. With the
+//! rotation blocks read transposed (column-major), every reading leaves ≥ 19 mm or ≥ 5° (checked off-line
+//! with OpenCV's five solvers and a robust fit); millimetres are out (a 0.6 m reach is metres).
 //!
 //! The published answer (`CalibratedTransform.yml`) is what CamOdoCal's own cost gives on that same reading:
 //! `handeye_calib_camodocal` builds `A_i = T1_0⁻¹ T1_i`, `B_i = T2_0⁻¹ T2_i` (motions relative to
@@ -13,13 +18,15 @@
 //! as equals). The residual is already a squared norm, so Ceres minimises `½ Σ |log|⁴`: a fourth power,
 //! which the ~22° outlier station 36 dominates. Reimplemented below, that cost at the published X is
 //! the log's final cost (6.0057e-4) and its minimum from our X is the published X; without station 36
-//! the same cost moves 7° / 20 mm towards our answer. So the frames are confirmed, and the 9° / 22 mm
-//! between the published answer and ours is the estimator (fourth power, one reference station,
-//! no outlier handling), not a frame mix-up: the 0.5° / 2 mm agreement is reached only by
-//! CamOdoCal's own cost, which the test checks.
+//! the same cost moves 7° / 20 mm towards our answer, and a least-squares version of it (`½ Σ |log|²`,
+//! still relative to station 0) lands 6.1° / 18.8 mm from the published X and 3.1° / 3.2 mm from ours.
+//! So the frames are confirmed, and the 9° / 22 mm between the published answer and ours is the
+//! estimator (fourth power, one reference station, no outlier handling), not a frame mix-up: the
+//! issue's 0.5° / 2 mm agreement is reached only by CamOdoCal's own cost, which the test checks. (The
+//! terminal session's matrix, used here, and `CalibratedTransform.yml` differ by 0.06° / 0.2 mm: two runs.)
 
 use cellscan_calib::{
-    CalibError, HandEyeParams, Mount, Station, Warning, calibrate, parse_camodocal_stations,
+    CalibError, Chain, HandEyeParams, Mount, Station, Warning, calibrate, parse_camodocal_stations,
     parse_transform_pairs,
 };
 use cellscan_geom::{Iso3, Mat3, Quat, pose_difference};
@@ -54,33 +61,142 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn median_station_residual_mm(stations: &[Station], mount: Mount) -> f64 {
-    let r = calibrate(stations, mount, &HandEyeParams::default()).unwrap();
-    median(r.stations.iter().map(|s| s.translation_m * 1e3).collect())
+/// A reading of the file: the mount, and whether `T2` is taken as `target_from_camera` (inverted).
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    mount: Mount,
+    t2_inverted: bool,
+}
+
+/// The stations of `reading` (`T1` as `base_from_flange`; a `T1` read as `flange_from_base` is the other
+/// mount with the same chain, `hand_i = T1_i` or `T1_i⁻¹`, so the four readings cover all eight).
+fn stations_of(pairs: &[(Iso3, Iso3)], reading: Reading) -> Vec<Station> {
+    pairs
+        .iter()
+        .map(|(t1, t2)| Station {
+            base_from_flange: *t1,
+            camera_from_target: if reading.t2_inverted {
+                t2.inverse()
+            } else {
+                *t2
+            },
+        })
+        .collect()
+}
+
+/// Median over stations of how far the file's `T2_i` is from the one `(x, y)` predicts, mm and degrees:
+/// the same quantity (the marker's measured pose, in the file's numbers) whatever the reading, unlike
+/// residuals in `y`'s frame, which lever arms scale differently per reading.
+fn t2_residual(pairs: &[(Iso3, Iso3)], reading: Reading, x: &Iso3, y: &Iso3) -> (f64, f64) {
+    let chain = Chain::new(reading.mount, &stations_of(pairs, reading));
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    for (i, (_, t2)) in pairs.iter().enumerate() {
+        let eye = x.inverse() * chain.hand[i].inverse() * y;
+        let predicted = if reading.t2_inverted {
+            eye.inverse()
+        } else {
+            eye
+        };
+        let d = pose_difference(&predicted, t2);
+        t.push(d.translation_m * 1e3);
+        r.push(d.rotation_rad.to_degrees());
+    }
+    (median(t), median(r))
+}
+
+/// The `x` that fits a fixed `y` best station by station (chordal mean rotation, median translation).
+fn x_for_fixed_y(chain: &Chain, y: &Iso3) -> Iso3 {
+    let xs: Vec<Iso3> = (0..chain.len())
+        .map(|i| chain.hand[i].inverse() * y * chain.eye[i].inverse())
+        .collect();
+    let sum: Mat3 = xs
+        .iter()
+        .map(|x| x.rotation.to_rotation_matrix().into_inner())
+        .sum();
+    let svd = sum.svd(true, true);
+    let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
+    let mut d = Mat3::identity();
+    d[(2, 2)] = (u * v_t).determinant().signum();
+    let rotation = Quat::from_matrix(&(u * d * v_t));
+    let axis = |k: usize| median(xs.iter().map(|x| x.translation.vector[k]).collect());
+    Iso3::from_parts(Translation3::new(axis(0), axis(1), axis(2)), rotation)
 }
 
 #[test]
 fn camodocal_frames_are_base_from_flange_and_camera_from_target_eye_to_hand() {
     let Some(text) = input() else { return };
-    let stations = parse_camodocal_stations(&text, "TransformPairsInput.yml").unwrap();
-    assert_eq!(stations.len(), 42);
-    let right = median_station_residual_mm(&stations, Mount::EyeToHand);
-    assert!(right < 5.0, "{right} mm");
-    let inverted: Vec<Station> = stations
-        .iter()
-        .map(|s| Station {
-            base_from_flange: s.base_from_flange,
-            camera_from_target: s.camera_from_target.inverse(),
-        })
-        .collect();
-    for (st, mount) in [
-        (&stations, Mount::EyeInHand),
-        (&inverted, Mount::EyeInHand),
-        (&inverted, Mount::EyeToHand),
+    let pairs = parse_transform_pairs(&text, "TransformPairsInput.yml").unwrap();
+    assert_eq!(pairs.len(), 42);
+    let documented = Reading {
+        mount: Mount::EyeToHand,
+        t2_inverted: false,
+    };
+    let fit = |reading: Reading| {
+        let r = calibrate(
+            &stations_of(&pairs, reading),
+            reading.mount,
+            &HandEyeParams::default(),
+        )
+        .unwrap();
+        let (x, y) = (r.hand_eye.camera_transform(), r.hand_eye.target_transform());
+        (t2_residual(&pairs, reading, &x, &y), x, y)
+    };
+    let ((right_mm, right_deg), _, flange_from_target) = fit(documented);
+    println!(
+        "camodocal, documented reading: T2 residual median {right_mm:.2} mm {right_deg:.3} deg"
+    );
+    assert!(
+        right_mm < 4.0 && right_deg < 3.0,
+        "{right_mm} mm {right_deg} deg"
+    );
+    // The data cannot tell the documented reading from its twin (eye-in-hand, T2 = target_from_camera):
+    // both say T2_i = L · T1_i · R with constant L, R; only the names differ (R = flange_from_target
+    // or flange_from_camera). The source (`lookupTransform(camera, marker)`, the marker on the arm
+    // tip) decides for the documented one. The twin's R is the same matrix up to the estimator (its
+    // residual is the camera's pose in the marker frame, where lever arms weigh the noise differently).
+    let twin = Reading {
+        mount: Mount::EyeInHand,
+        t2_inverted: true,
+    };
+    let ((twin_mm, _), twin_r, _) = fit(twin);
+    let same = pose_difference(&twin_r, &flange_from_target);
+    println!(
+        "camodocal, twin reading: {twin_mm:.2} mm; its R is {:.3} deg {:.2} mm from the documented one",
+        same.rotation_rad.to_degrees(),
+        same.translation_m * 1e3
+    );
+    assert!(twin_mm < 1.5 * right_mm, "{twin_mm} mm vs {right_mm} mm");
+    assert!(
+        same.rotation_rad.to_degrees() < 2.0 && same.translation_m < 0.01,
+        "{same:?}"
+    );
+    for reading in [
+        Reading {
+            mount: Mount::EyeInHand,
+            t2_inverted: false,
+        },
+        Reading {
+            mount: Mount::EyeToHand,
+            t2_inverted: true,
+        },
     ] {
-        let other = median_station_residual_mm(st, mount);
-        assert!(other > 3.0 * right, "{mount:?}: {other} mm vs {right} mm");
+        let ((mm, deg), _, _) = fit(reading);
+        println!("camodocal, {reading:?}: {mm:.1} mm {deg:.2} deg");
+        assert!(
+            mm > 10.0 * right_mm,
+            "{reading:?}: {mm} mm vs {right_mm} mm"
+        );
     }
+    // The published answer in the documented frames, with the camera's place fitted to it: the
+    // stations disagree with it several times more than with ours.
+    let chain = Chain::new(documented.mount, &stations_of(&pairs, documented));
+    let at = |y: &Iso3| t2_residual(&pairs, documented, &x_for_fixed_y(&chain, y), y);
+    let (pub_mm, pub_deg) = at(&published());
+    let (ours_mm, ours_deg) = at(&flange_from_target);
+    println!(
+        "camodocal, y fixed: published {pub_mm:.2} mm {pub_deg:.3} deg, ours {ours_mm:.2} mm {ours_deg:.3} deg"
+    );
+    assert!(pub_mm > 2.5 * ours_mm && pub_deg > 1.5 * ours_deg);
 }
 
 #[test]
