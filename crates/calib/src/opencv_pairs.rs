@@ -85,7 +85,10 @@ pub fn parse_transform_pairs(text: &str, file: &str) -> Result<Vec<(Iso3, Iso3)>
         .collect()
 }
 
-/// Stations from camodocal pairs: `T1_i` is `base_from_flange`, `T2_i` is `camera_from_target`.
+/// Stations from camodocal pairs: `T1_i` is `base_from_flange`, `T2_i` is `camera_from_target`
+/// (`lookupTransform(base, ee)` and `lookupTransform(camera, marker)` in handeye_calib_camodocal). Its
+/// example (marker on the arm tip, camera fixed) is eye-to-hand: [`crate::Mount::EyeToHand`] gives
+/// `flange_from_target`, the matrix its `CalibratedTransform.yml` holds.
 ///
 /// # Errors
 /// As [`parse_transform_pairs`].
