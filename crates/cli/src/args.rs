@@ -223,6 +223,9 @@ pub struct FilterArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Read the whole file before the first step (by default a first voxel step streams the file).
+    #[arg(long)]
+    pub in_memory: bool,
     /// Keep the points inside an axis-aligned box (lengths).
     #[arg(long = "crop-box", id = "crop-box", value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
     pub crop_box: Vec<String>,

@@ -10,6 +10,7 @@ mod exit;
 mod filter_steps;
 mod job;
 mod output;
+mod scan_read;
 
 use clap::{CommandFactory, FromArgMatches};
 

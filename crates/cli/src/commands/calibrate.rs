@@ -139,13 +139,26 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             ..ReadOptions::default()
         },
     )?;
-    let scan = cellscan_io::read_cloud(
+    // Only the positions are used: read them a chunk at a time (a binary PLY is never whole in
+    // memory, nor its normals, colors and intensities).
+    let mut positions = Vec::new();
+    crate::scan_read::for_each_chunk(
         &args.scan,
         &ReadOptions {
             unit: scan_unit,
             ..ReadOptions::default()
         },
+        args.json,
+        "scan",
+        |chunk, total| {
+            if positions.is_empty() {
+                positions.reserve_exact(usize::try_from(total).unwrap_or(0));
+            }
+            positions.extend_from_slice(&chunk.positions);
+            Ok(())
+        },
     )?;
+    let scan = cellscan_cloud::PointCloud::from_positions(positions);
     let mut params = CadParams {
         dense: args.dense,
         coarse: !args.no_coarse,

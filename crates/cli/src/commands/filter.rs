@@ -3,7 +3,7 @@
 use crate::args::FilterArgs;
 use crate::filter_steps::{Neighbors, Step, parse_steps};
 use crate::output::print_json;
-use crate::{bad_input, config};
+use crate::{bad_input, config, scan_read};
 use anyhow::{Context, Result};
 use cellscan_cloud::{Aabb, KdTree, PointCloud};
 use cellscan_filter as f;
@@ -28,18 +28,48 @@ pub fn run(args: &FilterArgs) -> Result<()> {
         bad_input!("no steps given; see `cellscan filter --help`");
     }
     let opts = config::read_options(&args.input_opts)?;
-    let mut cloud = cellscan_io::read_cloud(&args.input, &opts)?;
     let mut reports = Vec::with_capacity(steps.len());
+    // A first voxel step streams the file (a chunk at a time), so a big scan is never whole in memory.
+    let (mut cloud, mut first) = match steps.first() {
+        Some((label, Step::Voxel(size, o3d))) if !args.in_memory => {
+            let started = Instant::now();
+            let (cloud, read) = stream_voxel(args, &opts, *size, *o3d)
+                .with_context(|| format!("step 1 ({label})"))?;
+            let mut note = String::from(if read.streamed {
+                "streamed while reading"
+            } else {
+                "read whole, then voxelised"
+            });
+            if read.invalid > 0 {
+                note += &format!("; {} points with NaN/inf coordinates dropped", read.invalid);
+            }
+            let report = StepReport {
+                step: label.clone(),
+                points_in: read.points as usize,
+                points_out: cloud.len(),
+                ms: started.elapsed().as_secs_f64() * 1e3,
+                note: Some(note),
+            };
+            (cloud, Some(report))
+        }
+        _ => (cellscan_io::read_cloud(&args.input, &opts)?, None),
+    };
     for (i, (label, step)) in steps.iter().enumerate() {
-        let points_in = cloud.len();
-        let started = Instant::now();
-        let note = apply(&mut cloud, step).with_context(|| format!("step {} ({label})", i + 1))?;
-        let report = StepReport {
-            step: label.clone(),
-            points_in,
-            points_out: cloud.len(),
-            ms: started.elapsed().as_secs_f64() * 1e3,
-            note,
+        let report = match (i, first.take()) {
+            (0, Some(report)) => report,
+            _ => {
+                let points_in = cloud.len();
+                let started = Instant::now();
+                let note =
+                    apply(&mut cloud, step).with_context(|| format!("step {} ({label})", i + 1))?;
+                StepReport {
+                    step: label.clone(),
+                    points_in,
+                    points_out: cloud.len(),
+                    ms: started.elapsed().as_secs_f64() * 1e3,
+                    note,
+                }
+            }
         };
         if cloud.is_empty() {
             bad_input!(
@@ -76,6 +106,49 @@ pub fn run(args: &FilterArgs) -> Result<()> {
         crate::say!("wrote {} ({} points)", args.output.display(), cloud.len())?;
     }
     Ok(())
+}
+
+fn voxel_params(size: f64, o3d: bool) -> f::VoxelDownsampleParams {
+    f::VoxelDownsampleParams {
+        voxel_size_m: size,
+        anchor: if o3d {
+            f::VoxelAnchor::MinBound
+        } else {
+            f::VoxelAnchor::FrameOrigin
+        },
+    }
+}
+
+/// Voxel-downsamples the input while reading it chunk by chunk (the same cloud as reading it whole
+/// and running the voxel step); Open3D anchoring reads the file twice (its minimum bound first).
+/// Returns the cloud and what the read went through.
+fn stream_voxel(
+    args: &FilterArgs,
+    opts: &cellscan_io::ReadOptions,
+    size: f64,
+    o3d: bool,
+) -> Result<(PointCloud, scan_read::ChunkedRead)> {
+    let quiet = args.quiet || args.json;
+    let min = if o3d {
+        let mut lo = [f32::INFINITY; 3];
+        scan_read::for_each_chunk(&args.input, opts, quiet, "bounds", |c, _| {
+            for p in &c.positions {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                }
+            }
+            Ok(())
+        })?;
+        Some(Point3::new(lo[0].into(), lo[1].into(), lo[2].into()))
+    } else {
+        None
+    };
+    let mut stream = f::VoxelStream::new(&voxel_params(size, o3d), min)?;
+    let read = scan_read::for_each_chunk(&args.input, opts, quiet, "voxel", |c, _| {
+        stream.add(&c)?;
+        Ok(())
+    })?;
+    Ok((stream.finish()?, read))
 }
 
 fn neighborhood(n: Neighbors) -> f::Neighborhood {
@@ -153,17 +226,7 @@ fn apply(cloud: &mut PointCloud, step: &Step) -> Result<Option<String>> {
             return Ok(Some(format!("largest of {found} clusters")));
         }
         Step::Voxel(size, o3d) => {
-            *cloud = f::voxel_downsample(
-                cloud,
-                &f::VoxelDownsampleParams {
-                    voxel_size_m: size,
-                    anchor: if o3d {
-                        f::VoxelAnchor::MinBound
-                    } else {
-                        f::VoxelAnchor::FrameOrigin
-                    },
-                },
-            )?;
+            *cloud = f::voxel_downsample(cloud, &voxel_params(size, o3d))?;
         }
         Step::Uniform(every_k) => {
             let kept = f::uniform_downsample(cloud, &f::UniformDownsampleParams { every_k })?;

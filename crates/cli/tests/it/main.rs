@@ -2,6 +2,7 @@
 
 mod bad_input;
 mod bag;
+mod bigscan;
 mod calibrate;
 mod convert;
 mod depth2cloud;
