@@ -1,6 +1,7 @@
 //! Integration tests of cellscan-recon (one binary).
 
 mod accuracy;
+mod hostile;
 mod isolated;
 mod pose_graph;
 mod reconstruct;
