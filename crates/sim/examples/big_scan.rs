@@ -13,6 +13,12 @@
 //! /usr/bin/time -v cellscan filter /tmp/big.ply --voxel 5mm -o /tmp/big_5mm.ply
 //! /usr/bin/time -v cellscan calibrate --cad /tmp/big_cad.stl --cad-unit m --scan /tmp/big.ply -o /tmp/big_calib.json
 //! ```
+//!
+//! Measured 2026-12-13 on the 2-core, 24 GB dev machine at load average 12-14 (other helpers'
+//! builds), 50M points: writing the scan 77 s (0.9 GB peak); `filter --voxel 5mm` (50M -> 5.79M
+//! points) 1.81 GB peak / 21.0 s reading the file whole, 1.01 GB / 21.9 s streamed (the same output
+//! bytes); `filter --voxel-o3d 5mm` streamed 0.90 GB / 21.0 s; `calibrate` 1.57 GB reading the scan
+//! whole, 0.69 GB reading its positions in chunks.
 
 use cellscan_geom::{Iso3, Quat, Vec3};
 use cellscan_sim::{LaserScanner, RayScene, Role, Scene, SceneObject, Shape};
