@@ -6,7 +6,7 @@
 //! follows the peers' protocol: trial 0 is timed `REPS` times, the others once; min and median over all.
 
 use cellscan_calib::{
-    Chain, HandEyeParams, Method, Mount, RefineParams, calibrate, parse_stations,
+    Chain, HandEyeParams, Kernel, Method, Mount, RefineParams, calibrate, parse_stations,
 };
 use cellscan_geom::{Iso3, LengthUnit, parse_pose, pose_difference};
 use serde_json::Value;
@@ -110,6 +110,32 @@ fn main() {
         };
         ours("refined(all, sigma given)", trial, &x_true, &|| {
             calibrate(&set.stations, Mount::EyeInHand, &given)
+                .expect("calibrate")
+                .hand_eye
+                .camera_transform()
+        });
+        let iterated = HandEyeParams {
+            refine: Some(RefineParams {
+                sigma_rounds: 10,
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        ours("refined(all, sigma iterated)", trial, &x_true, &|| {
+            calibrate(&set.stations, Mount::EyeInHand, &iterated)
+                .expect("calibrate")
+                .hand_eye
+                .camera_transform()
+        });
+        let l2 = HandEyeParams {
+            refine: Some(RefineParams {
+                kernel: Kernel::L2,
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        ours("refined(all, L2)", trial, &x_true, &|| {
+            calibrate(&set.stations, Mount::EyeInHand, &l2)
                 .expect("calibrate")
                 .hand_eye
                 .camera_transform()

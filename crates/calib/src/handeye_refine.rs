@@ -7,7 +7,7 @@
 //! share stations, so their errors are correlated and a pair cost over-weights some stations; with `y`
 //! as a nuisance unknown the station cost is the maximum-likelihood estimate under that noise.
 //! `σ_R` and `σ_t` (which put radians and metres on one scale) are estimated from the residuals
-//! (median of their norms, re-estimated once after a first solve) unless given.
+//! (median of their norms, re-estimated after each solve, `sigma_rounds` solves) unless given.
 //! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is by central
 //! differences (12 columns, cheap at this size).
 
@@ -67,6 +67,9 @@ pub struct RefineParams {
     pub rotation_sigma_rad: Option<f64>,
     /// Noise of the target translations, metres; `None` (default) estimates it from the residuals.
     pub translation_sigma_m: Option<f64>,
+    /// Solves with estimated σ: the first from the start's residuals, each next one after
+    /// re-estimating σ from the previous solve's (stopping early once σ moves less than 1 %); default 2.
+    pub sigma_rounds: u32,
 }
 
 impl Default for RefineParams {
@@ -76,6 +79,7 @@ impl Default for RefineParams {
             max_iterations: 50,
             rotation_sigma_rad: None,
             translation_sigma_m: None,
+            sigma_rounds: 2,
         }
     }
 }
@@ -111,14 +115,23 @@ pub struct Refined {
 /// Refines `x` and `y` of `hand_i * x * eye_i == y` from the starting values `x0`, `y0`.
 pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refined {
     let fixed = params.rotation_sigma_rad.zip(params.translation_sigma_m);
-    let rounds = if fixed.is_some() { 1 } else { 2 };
+    let rounds = if fixed.is_some() {
+        1
+    } else {
+        params.sigma_rounds.max(1)
+    };
     let (mut x, mut y) = (x0, y0);
     let mut iterations = 0;
     let mut converged = false;
     let mut sigma = fixed.unwrap_or_else(|| estimate_sigmas(chain, &x, &y));
     for round in 0..rounds {
         if round > 0 {
-            sigma = estimate_sigmas(chain, &x, &y);
+            let next = estimate_sigmas(chain, &x, &y);
+            let moved = |a: f64, b: f64| (a - b).abs() > 0.01 * b;
+            if round > 1 && !moved(next.0, sigma.0) && !moved(next.1, sigma.1) {
+                break;
+            }
+            sigma = next;
         }
         let (nx, ny, it, conv) = lm(chain, x, y, sigma, params);
         (x, y, converged) = (nx, ny, conv);

@@ -1,7 +1,7 @@
 //! The full calibration (solvers + refinement) on synthetic ground truth, both mounts.
 
 use crate::synth::{BENCH_NOISE, setup};
-use cellscan_calib::{Chain, HandEyeParams, Method, Mount, calibrate};
+use cellscan_calib::{Chain, HandEyeParams, Method, Mount, RefineParams, calibrate};
 use cellscan_geom::pose_difference;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -42,4 +42,29 @@ fn refinement_beats_the_closed_form_solvers_on_bench_noise() {
         );
         assert!(mr < 0.1 && mt < 1.0);
     }
+}
+
+#[test]
+fn iterated_noise_estimates_land_on_the_true_noise() {
+    let params = HandEyeParams {
+        refine: Some(RefineParams {
+            sigma_rounds: 10,
+            ..RefineParams::default()
+        }),
+        ..HandEyeParams::default()
+    };
+    let (mut rot, mut tra) = (0.0, 0.0);
+    let seeds = 6;
+    for seed in 0..seeds {
+        let s = setup(Mount::EyeInHand, 2000 + seed, 60, BENCH_NOISE);
+        let report = calibrate(&s.stations, Mount::EyeInHand, &params).unwrap();
+        let r = report.refined.unwrap();
+        rot += r.rotation_sigma_rad.to_degrees() / BENCH_NOISE.rot_deg / seeds as f64;
+        tra += r.translation_sigma_m / BENCH_NOISE.trans_m / seeds as f64;
+    }
+    eprintln!("sigma estimated / true: rotation {rot:.3}, translation {tra:.3}");
+    assert!(
+        (0.85..1.15).contains(&rot) && (0.85..1.15).contains(&tra),
+        "{rot} {tra}"
+    );
 }
