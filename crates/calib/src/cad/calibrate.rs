@@ -53,7 +53,7 @@ pub fn calibrate_to_cad(
     }
     let voxel = params
         .coarse_voxel_m
-        .unwrap_or((cad_diagonal / 150.0).clamp(0.002, 0.02));
+        .unwrap_or((cad_diagonal / 150.0).clamp(0.002, 0.01));
     let cad_samples = sample_surface(cad, voxel / 2.0, 400_000, params.seed);
     let start_name = match &start {
         CadStart::Init(_) => "init",
@@ -113,8 +113,8 @@ pub fn calibrate_to_cad(
         let gather = |c: &CadCorner| GatherParams {
             band_m: band,
             margin_m: (3.0 * noise + step_m)
-                .max(0.03 * c.radius_m * t.scale)
-                .min(0.3 * c.radius_m * t.scale),
+                .max(0.03 * c.feature_m * t.scale)
+                .min(0.3 * c.feature_m * t.scale),
             min_points: params.min_points,
             max_tilt_rad: params.max_tilt_rad,
             min_angle_rad: params.corners.min_angle_rad,

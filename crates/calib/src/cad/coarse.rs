@@ -155,7 +155,9 @@ pub(crate) fn coarse_align(
             kernel: Kernel::Huber { c_m: bound / 3.0 },
             correspondences: CorrespondenceParams {
                 max_dist_m: bound,
-                trim_quantile: 0.9,
+                // No trimming: from tens of millimetres off, the farthest pairs are the walls that
+                // hold the sliding directions (a cell scan is mostly floor and table tops).
+                trim_quantile: 1.0,
                 ..CorrespondenceParams::default()
             },
             stop: DeltaCriteria {
@@ -166,7 +168,15 @@ pub(crate) fn coarse_align(
             },
             ..AlignParams::default()
         };
-        let r = align(&target, scan_down, cad_from_scan, &params).map_err(|source| {
+        // A coarser scan for the wider bounds: parts smaller than the start error (table legs,
+        // brackets) blur instead of locking onto their neighbours' copies.
+        let stage_voxel = (bound / 4.0).max(voxel_m);
+        let stage_scan = if stage_voxel > 1.01 * voxel_m {
+            downsample(scan_down.positions.clone(), stage_voxel)?
+        } else {
+            scan_down.clone()
+        };
+        let r = align(&target, &stage_scan, cad_from_scan, &params).map_err(|source| {
             CadError::Register {
                 stage: "coarse alignment",
                 source,

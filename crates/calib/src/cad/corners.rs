@@ -3,11 +3,14 @@
 //! Candidate triples are faces whose bounding boxes touch pairwise. A triple is kept when its normals
 //! are well conditioned (the smallest angle between two of them at least `min_angle_rad`) and the
 //! planes' intersection lies on all three faces. For each face the corner also records which of the
-//! four sectors cut by the other two planes the face occupies near the corner, so that scan points can
-//! be told apart by side (a box corner has one sector per face, a re-entrant notch up to three).
+//! four sectors cut by the other two planes the face occupies near the corner (a box corner has one
+//! sector per face, a re-entrant notch up to three), and every CAD face within the gathering ball as
+//! a patch of triangles, so that a scan point is given to a face only when that face is the nearest
+//! CAD surface to it: neighbouring parts, coplanar faces of other objects and the hidden sides of
+//! thin plates then do not leak into a corner's fit, and the ball can be large.
 
 use super::error::CadError;
-use super::geometry::{intersect_planes, min_normal_angle, normal_matrix};
+use super::geometry::{closest_on_triangle, intersect_planes, min_normal_angle, normal_matrix};
 use super::planes::CadPlane;
 use cellscan_cloud::TriMesh;
 use cellscan_geom::{Point3, Vec3};
@@ -19,9 +22,10 @@ pub struct CornerParams {
     pub min_angle_rad: f64,
     /// Largest distance of the intersection from each face. Default `None`: 1e-5 of the mesh diagonal + 1 µm.
     pub on_mesh_tolerance_m: Option<f64>,
-    /// Largest gathering radius around a corner. Default 0.15 m.
+    /// The gathering radius around a corner. Default 0.15 m.
     pub max_radius_m: f64,
-    /// The gathering radius is at most this share of the distance to the nearest other corner. Default 0.45.
+    /// A corner's feature size (how close to its edges scan points are trusted, where its sectors are
+    /// probed) is this share of the distance to the nearest other corner, at most the radius. Default 0.45.
     pub radius_share: f64,
 }
 
@@ -56,6 +60,38 @@ pub struct CadCorner {
     pub sectors: [u8; 3],
     /// The radius within which scan points are gathered, metres.
     pub radius_m: f64,
+    /// The feature size: `radius_share` times the distance to the nearest other corner, metres.
+    pub feature_m: f64,
+    /// Every CAD face within `radius_m` (the corner's own three first, in slot order).
+    pub nearby: Vec<FacePatch>,
+}
+
+/// The triangles of one CAD face that lie within a corner's gathering ball.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FacePatch {
+    /// Index of the face in the plane list.
+    pub plane: usize,
+    /// The face's outward unit normal.
+    pub normal: Vec3,
+    /// Its offset (`normal · x = offset_m`), metres.
+    pub offset_m: f64,
+    /// Its triangles' vertices, CAD frame, metres.
+    pub triangles: Vec<[Point3; 3]>,
+}
+
+impl FacePatch {
+    /// Distance from `p` to the face's plane, metres: never more than [`Self::distance`].
+    pub fn plane_distance(&self, p: &Point3) -> f64 {
+        (self.normal.dot(&p.coords) - self.offset_m).abs()
+    }
+
+    /// Distance from `p` to the patch, metres.
+    pub fn distance(&self, p: &Point3) -> f64 {
+        self.triangles
+            .iter()
+            .map(|[a, b, c]| (closest_on_triangle(p, a, b, c) - p).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 impl CadCorner {
@@ -148,6 +184,8 @@ pub fn find_corners(
                     convex: true,
                     sectors: [0; 3],
                     radius_m: params.max_radius_m,
+                    feature_m: params.max_radius_m,
+                    nearby: Vec::new(),
                 };
                 // Several triples can meet at one point (a box standing on a table: its bottom and the
                 // table top): keep the best conditioned, then the one with the largest faces (the
@@ -188,11 +226,60 @@ pub fn find_corners(
             .filter(|&(m, _)| m != n)
             .map(|(_, p)| (p - c.position).norm())
             .fold(f64::INFINITY, f64::min);
-        c.radius_m = (params.radius_share * nearest).min(params.max_radius_m);
+        c.feature_m = (params.radius_share * nearest).min(params.max_radius_m);
         classify(mesh, planes, c, tol);
+        c.nearby = nearby_patches(mesh, planes, c);
     }
     search.corners = found;
     Ok(search)
+}
+
+/// The faces (any size: small ones occlude too) with triangles within the corner's ball, its own three first.
+fn nearby_patches(mesh: &TriMesh, planes: &[CadPlane], c: &CadCorner) -> Vec<FacePatch> {
+    let r = c.radius_m;
+    let near_box = |min: &Point3, max: &Point3| {
+        let d = Vec3::from_fn(|k, _| {
+            (min[k] - c.position[k])
+                .max(c.position[k] - max[k])
+                .max(0.0)
+        });
+        d.norm() <= r
+    };
+    let order = c
+        .planes
+        .iter()
+        .copied()
+        .chain((0..planes.len()).filter(|p| !c.planes.contains(p)));
+    let mut patches = Vec::new();
+    for p in order {
+        let plane = &planes[p];
+        if !near_box(&plane.min, &plane.max) {
+            continue;
+        }
+        let triangles: Vec<[Point3; 3]> = plane
+            .triangles
+            .iter()
+            .map(|&t| mesh.triangle(t as usize).map(|v| v.cast::<f64>()))
+            .filter(|tri| {
+                let min = Point3::from(Vec3::from_fn(|k, _| {
+                    tri.iter().map(|v| v[k]).fold(f64::INFINITY, f64::min)
+                }));
+                let max = Point3::from(Vec3::from_fn(|k, _| {
+                    tri.iter().map(|v| v[k]).fold(f64::NEG_INFINITY, f64::max)
+                }));
+                near_box(&min, &max)
+            })
+            .collect();
+        if !triangles.is_empty() || c.planes.contains(&p) {
+            patches.push(FacePatch {
+                plane: p,
+                normal: plane.normal,
+                offset_m: plane.offset_m,
+                triangles,
+            });
+        }
+    }
+    patches
 }
 
 /// Fills the sectors each face occupies near the corner and whether the corner is convex.
@@ -210,8 +297,8 @@ fn classify(mesh: &TriMesh, planes: &[CadPlane], c: &mut CadCorner, tol: f64) {
                 let Some(inv) = n.try_inverse() else { continue };
                 let dir = inv * rhs;
                 let hit = [0.1, 0.3].iter().any(|&f| {
-                    let q = c.position + dir * (f * c.radius_m / dir.norm().max(1e-12));
-                    planes[c.planes[i]].distance_to_face(mesh, &q) <= tol.max(1e-3 * c.radius_m)
+                    let q = c.position + dir * (f * c.feature_m / dir.norm().max(1e-12));
+                    planes[c.planes[i]].distance_to_face(mesh, &q) <= tol.max(1e-3 * c.feature_m)
                 });
                 if hit {
                     bits |= 1 << (2 * usize::from(sj > 0.0) + usize::from(sk > 0.0));
@@ -223,12 +310,6 @@ fn classify(mesh: &TriMesh, planes: &[CadPlane], c: &mut CadCorner, tol: f64) {
         c.sectors[i] = bits;
     }
     c.convex = inward < 0.0;
-}
-
-/// Whether slot `i`'s face occupies the sector of signed distances `(dj, dk)`.
-pub(crate) fn in_sector(corner: &CadCorner, i: usize, dj: f64, dk: f64) -> bool {
-    let bit = 1 << (2 * usize::from(dj > 0.0) + usize::from(dk > 0.0));
-    corner.sectors[i] & bit != 0
 }
 
 #[cfg(test)]
@@ -286,7 +367,14 @@ mod tests {
                 "{:?}",
                 c.sectors
             );
-            assert!((c.radius_m - 0.09).abs() < 1e-6);
+            assert!((c.feature_m - 0.09).abs() < 1e-6);
+            assert!((c.radius_m - 0.15).abs() < 1e-12);
+            // The three own faces, nothing else: the opposite faces are 0.2 m away.
+            assert_eq!(c.nearby.len(), 3);
+            assert_eq!(
+                c.nearby.iter().map(|p| p.plane).collect::<Vec<_>>(),
+                c.planes
+            );
             for k in 0..3 {
                 let v = c.position[k] as f32;
                 assert!(v.abs() < 1e-6 || (v - 0.2).abs() < 1e-6);

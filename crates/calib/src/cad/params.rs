@@ -45,7 +45,7 @@ pub struct CadParams {
     /// The scan frame has z up and the scanners look down on the cell (a levelled tripod), so CAD faces
     /// pointing down are left out of the coarse alignment. Default `true`.
     pub scanner_above: bool,
-    /// Finest voxel of the coarse alignment. Default `None`: 1/150 of the CAD diagonal, in [2 mm, 20 mm].
+    /// Finest voxel of the coarse alignment. Default `None`: 1/150 of the CAD diagonal, in [2 mm, 10 mm].
     pub coarse_voxel_m: Option<f64>,
     /// Refine with dense point-to-plane alignment of the scan to the CAD surface. Default `false`
     /// (the corners alone meet the accuracy goal; dense also fits clutter that touches the CAD).

@@ -1,9 +1,10 @@
 //! The scan side of one corner: gather the scan points around the CAD corner moved by the current
-//! estimate, assign them to its three faces (by the CAD planes and sectors in the estimate), fit each
-//! plane robustly and intersect them. The corner's covariance comes from the three offset variances
+//! estimate, give each to the CAD face nearest to it in the estimate when that is one of the corner's
+//! three and the point is within the band of it (and clear of the edges), fit each plane robustly
+//! and intersect them. The corner's covariance comes from the three offset variances
 //! at the intersection through the normals: `Σ = N⁻¹ diag(var_i) N⁻ᵀ`.
 
-use super::corners::{CadCorner, in_sector};
+use super::corners::CadCorner;
 use super::geometry::{intersect_planes, min_normal_angle, normal_matrix};
 use super::plane_fit::{ScanPlane, fit_plane};
 use super::similarity::Similarity;
@@ -15,7 +16,8 @@ use cellscan_geom::{Mat3, Point3, Point3f, Vec3};
 pub struct GatherParams {
     /// Points farther than this from a predicted face plane are not assigned to it.
     pub band_m: f64,
-    /// Points closer than this to one of the other two planes (the edges) are left out.
+    /// Points closer than this to one of the other two planes (the edges) are left out, and points
+    /// not this much closer to their face than to any other CAD face near the corner.
     pub margin_m: f64,
     /// Fewest inliers a face needs.
     pub min_points: usize,
@@ -107,6 +109,29 @@ impl std::fmt::Display for NotFound {
     }
 }
 
+/// The slot of the corner face that `p` (CAD frame) belongs to: within `band` of that face's own
+/// triangles, at least `margin` from the other two planes, and no other CAD face near the corner
+/// closer to it. Lengths in CAD metres.
+fn owning_face(corner: &CadCorner, p: &Point3, band: f64, margin: f64) -> Option<usize> {
+    let d: [f64; 3] = std::array::from_fn(|i| corner.nearby[i].plane_distance(p));
+    let slot = (0..3)
+        .filter(|&i| {
+            let (j, k) = CadCorner::others(i);
+            d[i] < band && d[j] > margin && d[k] > margin
+        })
+        .min_by(|&a, &b| d[a].total_cmp(&d[b]))?;
+    let own = corner.nearby[slot].distance(p);
+    if own >= band {
+        return None;
+    }
+    // The plane distance bounds the face distance from below: it rules out most faces alone.
+    let clear =
+        corner.nearby.iter().enumerate().all(|(n, patch)| {
+            n == slot || patch.plane_distance(p) >= own || patch.distance(p) >= own
+        });
+    clear.then_some(slot)
+}
+
 /// Fits `corner` in the scan (`points`, indexed by `index`) around `scan_from_cad · corner`.
 ///
 /// # Errors
@@ -128,21 +153,7 @@ pub fn fit_scan_corner(
     for nb in &near {
         let q = points[nb.index as usize].cast::<f64>();
         let p = scan_from_cad.apply_inverse(&q);
-        let d: [f64; 3] =
-            std::array::from_fn(|i| (corner.normals[i].dot(&p.coords) - corner.offsets[i]) * s);
-        let mut best: Option<(usize, f64)> = None;
-        for i in 0..3 {
-            let (j, k) = CadCorner::others(i);
-            if d[i].abs() < params.band_m
-                && d[j].abs() > params.margin_m
-                && d[k].abs() > params.margin_m
-                && in_sector(corner, i, d[j], d[k])
-                && best.is_none_or(|(_, b)| d[i].abs() < b)
-            {
-                best = Some((i, d[i].abs()));
-            }
-        }
-        if let Some((i, _)) = best {
+        if let Some(i) = owning_face(corner, &p, params.band_m / s, params.margin_m / s) {
             faces[i].push(q);
         }
     }
