@@ -11,8 +11,8 @@
 use cellscan_geom::{Iso3, LengthUnit, parse_pose, pose_difference};
 use cellscan_io::{ReadOptions, read_cloud};
 use cellscan_register::{
-    AlignParams, CellscanParams, CorrespondenceParams, DeltaCriteria, FineResidual, Level, Method,
-    PrepareParams, Prepared, Pyramid, align_cellscan_pyramids, align_prepared,
+    AlignParams, CellscanParams, CorrespondenceParams, DeltaCriteria, Denoised, FineResidual,
+    Level, Method, PrepareParams, Prepared, Pyramid, align_cellscan_pyramids, align_prepared,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -71,6 +71,7 @@ fn main() -> Res<()> {
         "threads {} reps {reps} voxel {voxel_f} / {voxel_c} m, corr {corr_f} / {corr_c} m",
         rayon::current_num_threads()
     );
+    let noise = |d: &Option<Denoised>| d.as_ref().map(|d| (d.noise_m * 1e3, d.growth));
     println!(
         "| dataset | method | min ms | med ms | it | rot err deg | trans err mm | fitness | stop |"
     );
@@ -113,19 +114,46 @@ fn main() -> Res<()> {
         let sf = prepared(&dir, &format!("{src}_down.ply"), knn)?;
         let tc = prepared(&dir, &format!("{tgt}_coarse.ply"), knn)?;
         let tf = prepared(&dir, &format!("{tgt}_down.ply"), knn)?;
-        let pyramid = |c: &Prepared, f: &Prepared| Pyramid {
-            levels: vec![
-                Level {
-                    voxel_m: voxel_c,
-                    prepared: c.clone(),
-                },
-                Level {
-                    voxel_m: voxel_f,
-                    prepared: f.clone(),
-                },
-            ],
+        let fine_knn: usize = flag("--fine-knn").map_or(
+            Ok(CellscanParams::low_noise()
+                .prepare
+                .finest_knn
+                .unwrap_or(knn)),
+            |s| s.parse(),
+        )?;
+        let cell = |p: &Prepared, name: &str| -> Res<Prepared> {
+            if fine_knn == knn {
+                Ok(p.clone())
+            } else {
+                prepared(&dir, name, fine_knn)
+            }
         };
-        let (tp, sp) = (pyramid(&tc, &tf), pyramid(&sc, &sf));
+        let tf2 = cell(&tf, &format!("{tgt}_down.ply"))?;
+        let sf2 = cell(&sf, &format!("{src}_down.ply"))?;
+        // As Pyramid::build with cellscan ICP's PrepareParams: the finest level's denoised copy is
+        // preprocessing (like its normals and kd-tree), not timed.
+        let pyramid = |c: &Prepared, f: &Prepared| -> Res<Pyramid> {
+            Ok(Pyramid {
+                levels: vec![
+                    Level {
+                        voxel_m: voxel_c,
+                        prepared: c.clone(),
+                        denoised: None,
+                    },
+                    Level {
+                        voxel_m: voxel_f,
+                        prepared: f.clone(),
+                        denoised: Some(Denoised::new(f, fine_knn)?),
+                    },
+                ],
+            })
+        };
+        let (tp, sp) = (pyramid(&tc, &tf2)?, pyramid(&sc, &sf2)?);
+        eprintln!(
+            "{label}: finest noise (mm, growth) target {:?} source {:?}",
+            noise(&tp.levels[1].denoised),
+            noise(&sp.levels[1].denoised)
+        );
         for method in [
             Method::PointToPoint,
             Method::PointToPlane,
@@ -152,7 +180,7 @@ fn main() -> Res<()> {
                 },
                 ..AlignParams::default()
             };
-            let defaults = CellscanParams::default();
+            let defaults = CellscanParams::low_noise();
             let cellscan = CellscanParams {
                 max_dist_m: Some(corr_c),
                 max_iterations: max_iter,
@@ -161,10 +189,21 @@ fn main() -> Res<()> {
                 fine_tolerance: flag("--fine-tol")
                     .map_or(Ok(defaults.fine_tolerance), |s| s.parse())?,
                 kernel_kappa: flag("--kappa").map_or(Ok(defaults.kernel_kappa), |s| s.parse())?,
+                fine_kernel_kappa: match flag("--fine-kappa") {
+                    None => defaults.fine_kernel_kappa,
+                    Some(s) if s == "ls" => None,
+                    Some(s) => Some(s.parse()?),
+                },
+                denoise_min_noise: if args.iter().any(|a| a == "--no-denoise") {
+                    None
+                } else {
+                    defaults.denoise_min_noise
+                },
                 fine_residual: match flag("--fine").as_deref() {
                     Some("p2plane") => FineResidual::PointToPlane,
                     Some("gicp") => FineResidual::Gicp,
-                    _ => FineResidual::Symmetric,
+                    Some("symmetric") => FineResidual::Symmetric,
+                    _ => FineResidual::FrozenSymmetric,
                 },
                 ..defaults
             };

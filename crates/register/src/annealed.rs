@@ -35,6 +35,7 @@ impl<F: Factor> Factor for Annealed<F> {
     }
 
     fn update(&mut self, c: &Clouds<'_>, pairs: &[Pair], est: &Estimate) {
+        self.factor.update(c, pairs, est);
         if pairs.is_empty() {
             return;
         }

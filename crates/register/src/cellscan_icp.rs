@@ -1,18 +1,15 @@
 //! cellscan ICP, the default method; its equations and the measured comparison are in the docs of
 //! [`CellscanParams`] (`cellscan_icp.md`).
 
-use crate::annealed::Annealed;
-use crate::clouds::{COVARIANCES, Clouds, NORMALS, Needs};
-use crate::correspondence::{CorrespondenceParams, quantile};
-use crate::multi_scale::{PrepareParams, Prepared, Pyramid, PyramidParams};
-use crate::problem::IcpProblem;
+use crate::cellscan_stage::{fine_needs, stage};
+use crate::clouds::{NORMALS, Needs};
+use crate::correspondence::quantile;
+use crate::multi_scale::{Level, PrepareParams, Prepared, Pyramid, PyramidParams};
 use crate::validate::check_inputs;
-use crate::{
-    DeltaCriteria, Error, Factor, GemanMcClure, LevenbergMarquardt, RegistrationResult, Solver,
-    StopReason, SymmetricPointToPlane,
-};
+use crate::{Denoised, Error, RegistrationResult, StopReason};
 use cellscan_cloud::{KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, pose_difference};
+use std::borrow::Cow;
 
 /// The attributes cellscan ICP reads from prepared clouds (it estimates them itself in [`align_cellscan`]).
 pub(crate) const NEEDS: Needs = Needs {
@@ -38,6 +35,9 @@ pub struct CellscanParams {
     pub dist_factor: f64,
     /// κ: kernel scale = κ × the residuals' MAD (scaled to σ). Default 3.
     pub kernel_kappa: f64,
+    /// κ of the finest stage (its kernel starts at the finest bound). Default `Some(3)`; `None`:
+    /// least squares within the finest bound ([`CellscanParams::low_noise`]).
+    pub fine_kernel_kappa: Option<f64>,
     /// γ: the kernel scale never goes below γ × the stage voxel. Default 0.5.
     pub kernel_floor: f64,
     /// Coarse levels with fewer points than this (in either cloud) are skipped. Default 200.
@@ -48,6 +48,12 @@ pub struct CellscanParams {
     pub coarse_tolerance: f64,
     /// Step tolerance of the finest stage, in voxels. Default 1e-3.
     pub fine_tolerance: f64,
+    /// Denoising of the finest stage: when both clouds' noise across the surface (estimated from the
+    /// moves of step 4a) exceeds this many finest voxels, both are projected onto their local planes.
+    /// Default `None` (never); [`CellscanParams::low_noise`] `Some(0.1)`.
+    pub denoise_min_noise: Option<f64>,
+    /// ... and when on both the moves are noise, not curvature: [`Denoised::growth`] below this. Default 1.5.
+    pub denoise_max_growth: f64,
     /// How normals are estimated at each level.
     pub prepare: PrepareParams,
     /// The residual of the finest level. Default [`FineResidual::Symmetric`].
@@ -57,9 +63,11 @@ pub struct CellscanParams {
 /// The residual of cellscan ICP's finest level (the coarse levels always use symmetric point-to-plane).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum FineResidual {
-    /// Symmetric point-to-plane.
+    /// Symmetric point-to-plane, differentiated exactly (the source normal turns with the step).
     #[default]
     Symmetric,
+    /// Symmetric point-to-plane with the source normals frozen per iteration ([`crate::FrozenSymmetric`]).
+    FrozenSymmetric,
     /// Point-to-plane on the target normals.
     PointToPlane,
     /// Generalized ICP (needs covariances on both clouds).
@@ -75,6 +83,9 @@ impl Default for CellscanParams {
             max_dist_m: None,
             dist_factor: 3.0,
             kernel_kappa: 3.0,
+            fine_kernel_kappa: Some(3.0),
+            denoise_min_noise: None,
+            denoise_max_growth: 1.5,
             kernel_floor: 0.5,
             min_level_points: 200,
             max_iterations: 30,
@@ -87,114 +98,30 @@ impl Default for CellscanParams {
 }
 
 impl CellscanParams {
+    /// The low-noise finest stage of the measured table (`cellscan_icp.md`): normals from 40
+    /// neighbours, frozen source normals, least squares within the finest bound, and both clouds
+    /// denoised when both are noisy. Not the default yet: on the 8-view reconstruction test of
+    /// cellscan-recon (212 × 120 views) it is worse (worst pair 0.276° / 1.46 mm against 0.118° / 0.55 mm).
+    pub fn low_noise() -> Self {
+        Self {
+            fine_kernel_kappa: None,
+            denoise_min_noise: Some(0.1),
+            fine_residual: FineResidual::FrozenSymmetric,
+            prepare: PrepareParams {
+                finest_knn: Some(40),
+                denoise_finest: true,
+                ..PrepareParams::default()
+            },
+            ..Self::default()
+        }
+    }
+
     /// The voxels of the pyramid, coarse to fine, for the finest voxel `v`.
     pub fn voxels_m(&self, v: f64) -> Vec<f64> {
         let levels = self.levels.max(1);
         (0..levels)
             .map(|l| v * self.level_ratio.powi((levels - 1 - l) as i32))
             .collect()
-    }
-}
-
-/// One stage of cellscan ICP on prepared clouds (normals on both), bound `max_dist_m`, voxel `voxel_m`.
-fn stage(
-    target: &Prepared,
-    source: &Prepared,
-    init: Iso3,
-    max_dist_m: f64,
-    voxel_m: f64,
-    tolerance: f64,
-    params: &CellscanParams,
-    finest: bool,
-) -> RegistrationResult {
-    let residual = if finest {
-        params.fine_residual
-    } else {
-        FineResidual::Symmetric
-    };
-    if residual == FineResidual::PointToPlane {
-        stage_with(
-            target,
-            source,
-            init,
-            max_dist_m,
-            voxel_m,
-            tolerance,
-            params,
-            crate::PointToPlane,
-        )
-    } else if residual == FineResidual::Gicp {
-        stage_with(
-            target,
-            source,
-            init,
-            max_dist_m,
-            voxel_m,
-            tolerance,
-            params,
-            crate::Gicp::default(),
-        )
-    } else {
-        stage_with(
-            target,
-            source,
-            init,
-            max_dist_m,
-            voxel_m,
-            tolerance,
-            params,
-            SymmetricPointToPlane,
-        )
-    }
-}
-
-fn stage_with<F: Factor>(
-    target: &Prepared,
-    source: &Prepared,
-    init: Iso3,
-    max_dist_m: f64,
-    voxel_m: f64,
-    tolerance: f64,
-    params: &CellscanParams,
-    residual: F,
-) -> RegistrationResult {
-    let clouds = Clouds::new(&target.cloud, &source.cloud);
-    let factor = Annealed {
-        factor: residual,
-        kernel: GemanMcClure { c: max_dist_m },
-        kappa: params.kernel_kappa,
-        floor_m: params.kernel_floor * voxel_m,
-    };
-    let correspondences = CorrespondenceParams {
-        max_dist_m,
-        ..CorrespondenceParams::default()
-    };
-    let mut problem = IcpProblem::new(
-        clouds,
-        &target.index,
-        None::<&KdTree>,
-        factor,
-        correspondences,
-    );
-    let l = crate::Problem::length_scale_m(&problem).max(voxel_m);
-    let stop = DeltaCriteria {
-        rotation_eps_rad: tolerance * voxel_m / l,
-        translation_eps_m: tolerance * voxel_m,
-        relative_error_eps: 0.0,
-        max_iterations: params.max_iterations,
-    };
-    LevenbergMarquardt::default().solve(&mut problem, init, &stop)
-}
-
-/// The attributes the finest level needs for `residual` (normals, plus covariances for GICP).
-fn fine_needs(residual: FineResidual) -> Needs {
-    if residual == FineResidual::Gicp {
-        NEEDS.union(Needs {
-            target: COVARIANCES,
-            source: COVARIANCES,
-        })
-    } else {
-        NEEDS
     }
 }
 
@@ -237,7 +164,9 @@ pub fn align_cellscan_pyramids(
     let bound = params
         .max_dist_m
         .unwrap_or_else(|| local.max(rms_radius_m(&s0.prepared.cloud)));
-    let wide = run_schedule(target, source, init_target_from_source, bound, params)?;
+    let fine = denoised_finest(target, source, params)?;
+    let fine = fine.as_ref().map(|(t, s)| (&t.prepared, &s.prepared));
+    let wide = run_schedule(target, source, fine, init_target_from_source, bound, params)?;
     if params.max_dist_m.is_some() || bound <= local {
         return Ok(wide);
     }
@@ -247,7 +176,7 @@ pub fn align_cellscan_pyramids(
     if d.translation_m + d.rotation_rad * radius <= local {
         return Ok(wide);
     }
-    let mut near = run_schedule(target, source, init_target_from_source, local, params)?;
+    let mut near = run_schedule(target, source, fine, init_target_from_source, local, params)?;
     near.iterations += wide.iterations;
     let better =
         near.fitness > wide.fitness || (near.fitness == wide.fitness && near.rmse_m < wide.rmse_m);
@@ -261,10 +190,41 @@ pub fn align_cellscan_pyramids(
     })
 }
 
-/// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`.
+/// Both finest levels projected onto their local planes when both are noisy (see
+/// [`CellscanParams::denoise_min_noise`]), else `None`.
+#[allow(clippy::type_complexity)]
+fn denoised_finest<'a>(
+    target: &'a Pyramid,
+    source: &'a Pyramid,
+    params: &CellscanParams,
+) -> Result<Option<(Cow<'a, Denoised>, Cow<'a, Denoised>)>, Error> {
+    let (Some(min), Some(t), Some(s)) =
+        (params.denoise_min_noise, target.finest(), source.finest())
+    else {
+        return Ok(None);
+    };
+    let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
+    let v = t.voxel_m.max(s.voxel_m);
+    let of = |l: &'a Level| -> Result<Cow<'a, Denoised>, Error> {
+        match &l.denoised {
+            Some(d) => Ok(Cow::Borrowed(d)),
+            None => Denoised::new(&l.prepared, k).map(Cow::Owned),
+        }
+    };
+    let (tr, sr) = rayon::join(|| of(t), || of(s));
+    let (tp, sp) = (tr?, sr?);
+    let noisy = |d: &Denoised| d.noise_m > min * v && d.growth < params.denoise_max_growth;
+    // A noise-free cloud (a CAD model) is left alone: projecting only one side would shift it by the
+    // curvature bias of the plane fit, which the other side does not share.
+    Ok((noisy(&tp) && noisy(&sp) && v > 0.0).then_some((tp, sp)))
+}
+
+/// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`; `fine` replaces
+/// the finest level's clouds (target, source).
 fn run_schedule(
     target: &Pyramid,
     source: &Pyramid,
+    fine: Option<(&Prepared, &Prepared)>,
     init: Iso3,
     first_bound_m: f64,
     params: &CellscanParams,
@@ -284,16 +244,11 @@ fn run_schedule(
         } else {
             params.coarse_tolerance
         };
-        let mut r = stage(
-            &tl.prepared,
-            &sl.prepared,
-            t,
-            dist,
-            v,
-            tol,
-            params,
-            l + 1 == n,
-        );
+        let (tc, sc) = match fine {
+            Some(f) if l + 1 == n => f,
+            _ => (&tl.prepared, &sl.prepared),
+        };
+        let mut r = stage(tc, sc, t, dist, v, tol, params, l + 1 == n);
         iterations += r.iterations;
         r.iterations = iterations;
         t = r.target_from_source;

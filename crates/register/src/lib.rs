@@ -15,11 +15,13 @@
 mod align;
 mod annealed;
 mod cellscan_icp;
+mod cellscan_stage;
 mod checker;
 mod clouds;
 mod colored;
 mod convergence;
 mod correspondence;
+mod denoise;
 mod error;
 mod estimator;
 mod factor;
@@ -51,6 +53,7 @@ pub use clouds::{Clouds, Estimate, Needs};
 pub use colored::ColoredIcp;
 pub use convergence::{Convergence, DeltaCriteria, IterationStats, StopReason};
 pub use correspondence::{CorrespondenceParams, CorrespondenceSearch, Pair, associate};
+pub use denoise::Denoised;
 pub use error::Error;
 pub use estimator::{Estimator, Kabsch};
 pub use factor::Factor;
@@ -72,7 +75,7 @@ pub use registration::Registration;
 pub use result::{DEGENERATE_RATIO, Degeneracy, RegistrationResult};
 pub use robust_kernel::{Cauchy, GemanMcClure, Huber, L2, Robust, RobustKernel, Tukey};
 pub use solver::{GaussNewton, LevenbergMarquardt, Problem, Solver};
-pub use symmetric::SymmetricPointToPlane;
+pub use symmetric::{FrozenSymmetric, SymmetricPointToPlane};
 pub use umeyama::umeyama;
 pub use validate::{
     IDENTICAL_TOLERANCE_M, MIN_POINTS, check_cloud, check_init, check_inputs, init_from_matrix,

@@ -1,7 +1,7 @@
 //! Coarse-to-fine: clouds prepared once (points, the attributes a method needs, a kd-tree), a voxel
 //! pyramid of them (cellscan ICP walks it coarse to fine with a shrinking correspondence distance).
 
-use crate::Error;
+use crate::{Denoised, Error};
 use cellscan_cloud::{Attributes, KdTree, PointCloud};
 use cellscan_filter::{
     CovarianceRegularization, CovariancesParams, Neighborhood, NormalOrientation, NormalsParams,
@@ -14,6 +14,12 @@ use cellscan_geom::Point3;
 pub struct PrepareParams {
     /// Neighbours per estimate (the point included; capped at the cloud size). Default 20.
     pub knn: usize,
+    /// Neighbours per estimate on the finest level of a [`Pyramid`] (`None`: `knn`). Default `None`;
+    /// cellscan ICP's default is 40: a wider plane fit there averages the points' noise out of the normals.
+    pub finest_knn: Option<usize>,
+    /// Also keep the finest level of a [`Pyramid`] projected onto its local planes
+    /// ([`Level::denoised`], cellscan ICP's finest stage). Default `false`; cellscan ICP's default `true`.
+    pub denoise_finest: bool,
     /// Normals point towards this viewpoint (the cloud frame's origin, i.e. the sensor, by default).
     pub viewpoint: Point3,
     /// GICP covariances: `U diag(1, 1, ε) Uᵀ`. Default ε = 1e-3.
@@ -24,6 +30,8 @@ impl Default for PrepareParams {
     fn default() -> Self {
         Self {
             knn: 20,
+            finest_knn: None,
+            denoise_finest: false,
             viewpoint: Point3::origin(),
             covariance_epsilon: 1e-3,
         }
@@ -90,6 +98,9 @@ pub struct Level {
     pub voxel_m: f64,
     /// The prepared cloud.
     pub prepared: Prepared,
+    /// The same points projected onto their local planes, with the noise that removed (built on the
+    /// finest level with [`PrepareParams::denoise_finest`]; cellscan ICP builds it itself otherwise).
+    pub denoised: Option<Denoised>,
 }
 
 /// How to build a [`Pyramid`].
@@ -123,7 +134,8 @@ impl Pyramid {
             });
         }
         let mut levels = Vec::with_capacity(params.voxels_m.len());
-        for &voxel_m in &params.voxels_m {
+        let last = params.voxels_m.len() - 1;
+        for (l, &voxel_m) in params.voxels_m.iter().enumerate() {
             if !(voxel_m.is_finite() && voxel_m >= 0.0) {
                 return Err(Error::InvalidParameter {
                     name: "voxels_m",
@@ -139,8 +151,24 @@ impl Pyramid {
             } else {
                 cloud.clone()
             };
-            let prepared = Prepared::with_attributes(level, params.needs, true, &params.prepare)?;
-            levels.push(Level { voxel_m, prepared });
+            let prepare = match params.prepare.finest_knn {
+                Some(k) if l == last => PrepareParams {
+                    knn: k,
+                    ..params.prepare
+                },
+                _ => params.prepare,
+            };
+            let prepared = Prepared::with_attributes(level, params.needs, true, &prepare)?;
+            let denoised = if l == last && prepare.denoise_finest && params.needs.normals {
+                Some(Denoised::new(&prepared, prepare.knn)?)
+            } else {
+                None
+            };
+            levels.push(Level {
+                voxel_m,
+                prepared,
+                denoised,
+            });
         }
         Ok(Self { levels })
     }

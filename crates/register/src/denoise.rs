@@ -1,0 +1,184 @@
+//! cellscan ICP's finest-level denoising: every point moved along its normal onto the plane of its
+//! `k` nearest neighbours (`p ← p + n nᵀ (c − p)`, `c` their centroid), and the clouds' noise
+//! estimated from those moves.
+
+use crate::correspondence::quantile;
+use crate::{Error, Prepared};
+use cellscan_cloud::SpatialIndex;
+use cellscan_filter::{MeanFilterMode, MeanFilterParams, Neighborhood, mean_filter};
+
+/// A cloud's points projected onto their local planes, with the noise that removed.
+#[derive(Debug, Clone)]
+pub struct Denoised {
+    /// The projected points (normals of the original), with their own kd-tree.
+    pub prepared: Prepared,
+    /// `σ̂ = 1.4826 · median |move|`: the original points' noise across the surface, metres.
+    pub noise_m: f64,
+    /// `σ̂_k / σ̂_{k/4}` on a sample of the points: about 1 when the moves are noise (a plane fit
+    /// removes the same noise at any size), well above 1 when they are the surface's curvature
+    /// (the fit's sag grows with the neighbourhood's area).
+    pub growth: f64,
+}
+
+impl Denoised {
+    /// Projects `prepared` (normals needed) with `k` neighbours per plane.
+    ///
+    /// # Errors
+    /// [`Error::Cloud`] when the filter or the index fails (no normals, an empty cloud).
+    pub fn new(prepared: &Prepared, k: usize) -> Result<Self, Error> {
+        let growth = sample_sigma(prepared, k) / sample_sigma(prepared, (k / 4).max(5)).max(1e-12);
+        let (prepared, noise_m) = along_normal(prepared, k)?;
+        Ok(Self {
+            prepared,
+            noise_m,
+            growth,
+        })
+    }
+}
+
+/// `1.4826 · median |nᵀ (c − p)|` over at most ~2000 evenly spaced points, `c` the centroid of the
+/// `k` nearest (0 without normals).
+fn sample_sigma(prepared: &Prepared, k: usize) -> f64 {
+    let (cloud, normals) = (
+        &prepared.cloud,
+        prepared.cloud.normals.as_deref().unwrap_or(&[]),
+    );
+    let stride = cloud.len().div_ceil(2000).max(1);
+    let mut out = Vec::new();
+    let moves: Vec<f64> = (0..normals.len().min(cloud.len()))
+        .step_by(stride)
+        .filter_map(|i| {
+            let p = &cloud.positions[i];
+            prepared.index.knn_within(p, k, f32::INFINITY, &mut out);
+            if out.is_empty() {
+                return None;
+            }
+            let c = out
+                .iter()
+                .map(|n| cloud.positions[n.index as usize].coords.cast::<f64>())
+                .sum::<cellscan_geom::Vec3>()
+                / out.len() as f64;
+            Some(
+                normals[i]
+                    .cast::<f64>()
+                    .dot(&(c - p.coords.cast::<f64>()))
+                    .abs(),
+            )
+        })
+        .collect();
+    if moves.is_empty() {
+        0.0
+    } else {
+        1.4826 * quantile(moves, 0.5)
+    }
+}
+
+/// A prepared cloud's points projected onto their local planes (normals kept, index rebuilt), and
+/// the noise `σ̂ = 1.4826 · median |move|` (metres) of the original points across the surface.
+///
+/// # Errors
+/// [`Error::Cloud`] when the filter or the index fails (no normals, fewer than `k` points).
+pub(crate) fn along_normal(prepared: &Prepared, k: usize) -> Result<(Prepared, f64), Error> {
+    let mut cloud = prepared.cloud.clone();
+    let params = MeanFilterParams {
+        neighborhood: Neighborhood::Knn {
+            k: k.min(cloud.len()).max(1),
+        },
+        mode: MeanFilterMode::AlongNormal,
+    };
+    mean_filter(&mut cloud, &prepared.index, &params)?;
+    let moves: Vec<f64> = cloud
+        .positions
+        .iter()
+        .zip(&prepared.cloud.positions)
+        .map(|(a, b)| f64::from((a - b).norm()))
+        .collect();
+    let sigma = if moves.is_empty() {
+        0.0
+    } else {
+        1.4826 * quantile(moves, 0.5)
+    };
+    Ok((Prepared::new(cloud)?, sigma))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cellscan_cloud::{Attributes, PointCloud};
+    use cellscan_geom::Point3f;
+
+    /// A 60 × 60 grid on z = 0 with 1 mm spacing, z with seeded Gaussian noise of σ = `amp`.
+    fn plane(amp: f32) -> Prepared {
+        let mut rng = cellscan_sim::Rng::new(7);
+        let pts = (0..3600)
+            .map(|i| {
+                let (x, y) = ((i % 60) as f32 * 1e-3, (i / 60) as f32 * 1e-3);
+                Point3f::new(x, y, amp * rng.normal() as f32)
+            })
+            .collect();
+        let needs = Attributes {
+            normals: true,
+            ..Attributes::default()
+        };
+        Prepared::with_attributes(
+            PointCloud::from_positions(pts),
+            needs,
+            true,
+            &crate::PrepareParams::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn curvature_is_told_from_noise() {
+        // A clean sphere of radius 20 mm sampled at ~1 mm: the moves are the plane fit's sag.
+        let pts: Vec<Point3f> = (0..4000)
+            .map(|i| {
+                let z = 1.0 - 2.0 * (i as f32 + 0.5) / 4000.0;
+                let (r, a) = ((1.0 - z * z).sqrt(), i as f32 * 2.399_963);
+                Point3f::new(r * a.cos(), r * a.sin(), z) * 0.02
+            })
+            .collect();
+        let needs = Attributes {
+            normals: true,
+            ..Attributes::default()
+        };
+        let p = crate::PrepareParams::default();
+        let sphere =
+            Prepared::with_attributes(PointCloud::from_positions(pts), needs, true, &p).unwrap();
+        let d = Denoised::new(&sphere, 40).unwrap();
+        assert!(d.growth > 2.5, "{}", d.growth);
+    }
+
+    #[test]
+    fn noise_is_measured_and_removed_across_the_surface() {
+        let (clean, s0) = along_normal(&plane(0.0), 40).unwrap();
+        assert!(s0 < 1e-7, "{s0}");
+        assert_eq!(clean.cloud.len(), 3600);
+        let noisy = plane(5e-4);
+        let (den, s) = along_normal(&noisy, 40).unwrap();
+        assert!(s > 2e-4 && s < 8e-4, "{s}");
+        let d = Denoised::new(&noisy, 40).unwrap();
+        assert!(
+            d.growth < 1.5 && (d.noise_m - s).abs() < 1e-12,
+            "{}",
+            d.growth
+        );
+        let rms = |p: &Prepared| {
+            (p.cloud.positions.iter().map(|q| q.z * q.z).sum::<f32>() / 3600.0).sqrt()
+        };
+        assert!(
+            rms(&den) < 0.3 * rms(&noisy),
+            "{} vs {}",
+            rms(&den),
+            rms(&noisy)
+        );
+        // The moves are across the surface (along z), hardly along it.
+        let (mut along, mut across) = (0.0f32, 0.0f32);
+        for (a, b) in den.cloud.positions.iter().zip(&noisy.cloud.positions) {
+            along += (a.xy() - b.xy()).norm();
+            across += (a.z - b.z).abs();
+        }
+        assert!(along < 0.2 * across, "{along} vs {across}");
+    }
+}
