@@ -7,6 +7,7 @@ mod cad_data;
 mod cad_sim;
 mod camodocal;
 mod files;
+mod hostile;
 mod refine;
 mod scans;
 mod solvers;
