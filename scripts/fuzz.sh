@@ -3,7 +3,8 @@
 #
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 600 s, every target)
 #
-# Env: FUZZ_JOBS (targets run at once, default 2), FUZZ_NICE (default 10), CARGO_TARGET_DIR.
+# Env: FUZZ_JOBS (targets run at once, default 2), FUZZ_NICE (default 10), CARGO_TARGET_DIR,
+# FUZZ_NO_BUILD=1 (run the binaries already built).
 # Needs cargo-fuzz (`cargo install cargo-fuzz`); nightly's -Z flags come from RUSTC_BOOTSTRAP=1 on
 # the stable toolchain. Each target gets -rss_limit_mb=2048 and -timeout=10 (seconds per input).
 # Seeds: fuzz/corpus/<target>/ is filled on first use by the make_seeds example and the small files
@@ -45,7 +46,9 @@ if [ ! -d corpus ]; then
 fi
 
 echo "== building ${#targets[@]} targets (release, debug assertions, AddressSanitizer)"
-if [ $# -gt 0 ]; then
+if [ "${FUZZ_NO_BUILD:-0}" = 1 ]; then
+    echo "   (FUZZ_NO_BUILD=1: the binaries as they are)"
+elif [ $# -gt 0 ]; then
     for t in "${targets[@]}"; do nice -n "$nice_level" cargo fuzz build -O -a "$t"; done
 else
     nice -n "$nice_level" cargo fuzz build -O -a
@@ -57,7 +60,8 @@ run_one() {
     mkdir -p "corpus/$t" "artifacts/$t"
     local start end
     start=$(date +%s)
-    nice -n "$nice_level" cargo fuzz run -O -a "$t" "corpus/$t" -- \
+    # The binary itself, not `cargo fuzz run`, which would rebuild whatever changed meanwhile.
+    ASAN_OPTIONS=detect_odr_violation=0 nice -n "$nice_level" "$bin_dir/$t" "corpus/$t" \
         -max_total_time="$secs" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
         -print_final_stats=1 -artifact_prefix="artifacts/$t/" >"logs/$t.log" 2>&1 || true
     end=$(date +%s)
@@ -74,7 +78,8 @@ run_one() {
         "$t" "$((end - start))" "${execs:-?}" "$found" "$t"
 }
 export -f run_one
-export secs nice_level
+bin_dir="$CARGO_TARGET_DIR/x86_64-unknown-linux-gnu/release"
+export secs nice_level bin_dir
 
 echo "== running each target ${secs}s, $jobs at a time (logs in fuzz/logs/)"
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one {}' | tee "logs/summary.txt"
