@@ -57,6 +57,7 @@ fn opencv_yaml_floods_are_errors_naming_the_line() {
     assert!(err.contains("p.yml"), "{err}");
     // A frame count of 2^40 with no frames: nothing is sized by it (no pairs, at once).
     let text = "%YAML:1.0\nframe_count: 1099511627776\n";
-    let pairs = parse_camodocal_stations(text, "p.yml");
-    assert!(pairs.as_ref().map_or(true, Vec::is_empty), "{pairs:?}");
+    if let Ok(pairs) = parse_camodocal_stations(text, "p.yml") {
+        assert!(pairs.is_empty(), "{pairs:?}");
+    }
 }
