@@ -5,6 +5,7 @@ mod bag;
 mod bigscan;
 mod calibrate;
 mod convert;
+mod demo;
 mod depth2cloud;
 mod determinism;
 mod filter;
