@@ -5,10 +5,10 @@
 //! from 0.3 m) three ways in one run: the z-buffer rasteriser (`raster`), one parry3d-f64 ray per
 //! pixel (`ray_cast`, the same image), and the whole camera (`render`: raster + noise model).
 //!
-//! Measured 2026-12-13 on the 2-core dev machine with other helpers' builds running (load average
-//! 18-20, so only the ratios count): raster 66-88 ms, ray cast 469-641 ms (7.1-7.3x the raster in
-//! the same run), render 142 ms (raster + noise), scene build 225-245 ms; the 2.24 M-ray laser scan
-//! 1.64 s. CPU time, one thread: raster about 6 ms a view, ray cast about 90 ms, render about 19 ms.
+//! Measured 2026-12-13 on the 2-core dev machine, idle (load average 1.5-1.7): raster 13.6 ms,
+//! ray cast 66.9 ms (4.9x the raster), render 20.1 ms (raster + noise: the whole view, under the
+//! 50 ms target), scene build 80.5 ms; the 2.24 M-ray laser scan 275 ms (2 s target). Under load
+//! 18-20 (eight parallel builds) the same benches gave raster 66-88 ms, render 142 ms, laser 1.64 s.
 #![allow(missing_docs)] // criterion_group! generates undocumented public items.
 
 use cellscan_geom::Iso3;
