@@ -3,7 +3,7 @@
 //! Success = under 0.2 degree and 0.5 mm from the truth (the source frame sits at the data, so the
 //! translation error is not inflated by a lever arm).
 //!
-//! `cargo bench -p cellscan-register --bench basin -- [--trials N] [--points N] [--dump DIR] [--only NAME]`
+//! `cargo bench -p cellscan-register --bench basin -- [--trials N] [--points N] [--dump DIR] [--only NAME] [--low-noise]`
 //! With `--dump DIR` it writes the clouds (PLY, metres) and the starts (JSON) for the peer script.
 
 use cellscan_cloud::PointCloud;
@@ -152,7 +152,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         max_iterations: 50,
                         ..DeltaCriteria::default()
                     },
-                    cellscan: CellscanParams::default(),
+                    cellscan: if args.iter().any(|a| a == "--low-noise") {
+                        CellscanParams::low_noise()
+                    } else {
+                        CellscanParams::default()
+                    },
                     ..AlignParams::default()
                 };
                 // The peer protocol for the classic methods: 4 mm / 20 mm, then 1 mm / 3 mm.
