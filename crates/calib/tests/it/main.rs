@@ -4,6 +4,7 @@ mod bad_input;
 mod cad_accuracy;
 mod cad_bad_input;
 mod cad_data;
+mod cad_options;
 mod cad_sim;
 mod camodocal;
 mod files;
