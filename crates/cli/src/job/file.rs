@@ -194,7 +194,15 @@ impl Job {
     pub fn load(file: &Path) -> Result<Self> {
         let text =
             std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
-        let raw: RawJob = toml::from_str(&text)
+        Self::parse(&text, file)
+    }
+
+    /// Parses and checks job-file text; `file` names it in errors and anchors its relative paths.
+    ///
+    /// # Errors
+    /// As [`Job::load`], without the read error.
+    pub fn parse(text: &str, file: &Path) -> Result<Self> {
+        let raw: RawJob = toml::from_str(text)
             .map_err(|e| BadInput(format!("{}: {}", file.display(), e.to_string().trim_end())))?;
         let dir = file.parent().unwrap_or(Path::new(".")).to_path_buf();
         let at = |p: &Path| dir.join(p);
