@@ -9,7 +9,10 @@ use crate::util::{cellscan, stderr};
 fn the_demo_on_a_smaller_door_cell_meets_every_stage_goal() {
     let dir = tempfile::tempdir().unwrap();
     let door_cell = include_str!("../../../sim/scenes/door_cell.toml");
-    assert!(door_cell.contains("count = 12"), "the door cell's view count moved");
+    assert!(
+        door_cell.contains("count = 12"),
+        "the door cell's view count moved"
+    );
     let scene = dir.path().join("small_door_cell.toml");
     std::fs::write(&scene, door_cell.replacen("count = 12", "count = 8", 1)).unwrap();
     let out = dir.path().join("demo");
@@ -23,10 +26,9 @@ fn the_demo_on_a_smaller_door_cell_meets_every_stage_goal() {
     ]);
     let text = stderr(&run);
     assert!(run.status.success(), "{text}");
-    let check: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(out.join("out").join("truth_check.json")).unwrap(),
-    )
-    .unwrap();
+    let check: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("out").join("truth_check.json")).unwrap())
+            .unwrap();
     let goals = check["goals"].as_array().unwrap();
     let stages: Vec<&str> = goals.iter().map(|g| g["stage"].as_str().unwrap()).collect();
     assert_eq!(
