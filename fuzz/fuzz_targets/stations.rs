@@ -8,10 +8,6 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         return;
     };
     if let Ok(set) = cellscan_calib::parse_stations(text, "fuzz.json", LengthUnit::Metre) {
-        assert_eq!(
-            set.stations.len(),
-            set.names.len(),
-            "one name per station"
-        );
+        assert_eq!(set.stations.len(), set.names.len(), "one name per station");
     }
 });

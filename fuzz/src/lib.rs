@@ -85,3 +85,17 @@ pub fn e57_fix_pages(data: &[u8]) -> Option<Vec<u8>> {
 pub fn text(data: &[u8]) -> Option<&str> {
     std::str::from_utf8(data).ok()
 }
+
+/// Writes `data` to a per-process scratch file (in /dev/shm when it exists) for readers that take a
+/// path, and returns its path; `None` when it cannot be written.
+pub fn scratch_file(name: &str, data: &[u8]) -> Option<std::path::PathBuf> {
+    let shm = Path::new("/dev/shm");
+    let dir = if shm.is_dir() {
+        shm.to_path_buf()
+    } else {
+        std::env::temp_dir()
+    };
+    let path = dir.join(format!("cellscan-fuzz-{}-{name}", std::process::id()));
+    std::fs::write(&path, data).ok()?;
+    Some(path)
+}

@@ -13,7 +13,8 @@ use std::collections::BTreeMap;
 /// # Errors
 /// [`CalibError::Syntax`] for malformed YAML or a matrix that is not 4x4, [`CalibError::Pose`] for a
 /// non-rigid matrix (named with its key and line), [`CalibError::MismatchedCounts`] when `T1_*`,
-/// `T2_*` and `frameCount` disagree or an index is missing.
+/// `T2_*` and `frameCount` disagree or an index is missing, [`CalibError::Field`] for a file with no
+/// pairs at all.
 pub fn parse_transform_pairs(text: &str, file: &str) -> Result<Vec<(Iso3, Iso3)>, CalibError> {
     let mut t1: BTreeMap<usize, Iso3> = BTreeMap::new();
     let mut t2: BTreeMap<usize, Iso3> = BTreeMap::new();
@@ -68,6 +69,13 @@ pub fn parse_transform_pairs(text: &str, file: &str) -> Result<Vec<(Iso3, Iso3)>
     if t1.len() != t2.len() {
         return Err(mismatch("T1_*", t1.len(), "T2_*", t2.len()));
     }
+    if t1.is_empty() {
+        return Err(CalibError::Field {
+            file: file.into(),
+            field: "T1_0/T2_0".into(),
+            reason: "no transform pairs in the file".into(),
+        });
+    }
     if let Some((n, _)) = frame_count
         && n != t1.len()
     {
@@ -100,4 +108,40 @@ pub fn parse_camodocal_stations(text: &str, file: &str) -> Result<Vec<Station>, 
             camera_from_target: t2,
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PAIR: &str = "T1_0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [ 1., 0., 0., 0.1, 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1. ]\n\
+T2_0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [ 1., 0., 0., 0., 0., 1., 0., 0.2, 0., 0., 1., 0., 0., 0., 0., 1. ]\n";
+
+    #[test]
+    fn one_pair_reads() {
+        let text = format!("%YAML:1.0\n---\nframeCount: 1\n{PAIR}");
+        let pairs = parse_transform_pairs(&text, "p.yml").unwrap();
+        assert_eq!(pairs.len(), 1);
+        assert!((pairs[0].0.translation.vector.x - 0.1).abs() < 1e-12);
+        assert!((pairs[0].1.translation.vector.y - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_file_without_pairs_is_an_error() {
+        for text in [
+            "%YAML:1.0\n---\n",
+            "%YAML:1.0\n---\nframeCount: 0\n",
+            "%YAML:1.0\n---\nframeCount: 1099511627776\n",
+        ] {
+            let e = parse_transform_pairs(text, "p.yml")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("p.yml"), "{e}");
+        }
+        let claims = format!("%YAML:1.0\n---\nframeCount: 1099511627776\n{PAIR}");
+        let e = parse_transform_pairs(&claims, "p.yml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("frameCount"), "{e}");
+    }
 }

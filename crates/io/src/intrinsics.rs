@@ -88,7 +88,7 @@ pub fn read_intrinsics(path: &Path) -> Result<PinholeIntrinsics, Error> {
 /// # Errors
 /// [`Error::Io`], and [`Error::Parse`] for bad JSON (its line) or a missing or bad field (its name).
 pub fn read_camera(path: &Path) -> Result<CameraFile, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::read_text_file(path)?;
     parse_camera(&text).map_err(|(place, m)| Error::parse(path, place, m))
 }
 

@@ -14,6 +14,7 @@ mod loaded;
 mod options;
 mod read;
 mod source;
+mod text_file;
 mod write;
 
 mod e57;
@@ -41,4 +42,5 @@ pub use options::{Encoding, ReadOptions, WriteOptions};
 pub use pose_io::{read_pose, read_pose_file, read_trajectory_log, write_pose};
 pub use read::{read, read_bytes, read_cloud, read_from, read_mesh};
 pub use source::MAX_LINE_BYTES;
+pub use text_file::{MAX_TEXT_FILE_BYTES, read_text_file};
 pub use write::{write_cloud, write_mesh};

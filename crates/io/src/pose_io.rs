@@ -21,7 +21,7 @@ fn pose_error(path: &Path, e: &PoseError) -> Error {
 /// # Errors
 /// [`Error::Io`], and [`Error::Parse`] naming the line or the JSON field.
 pub fn read_pose_file(path: &Path) -> Result<PoseFile, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::read_text_file(path)?;
     parse_pose(&text).map_err(|e| pose_error(path, &e))
 }
 
@@ -49,7 +49,7 @@ pub fn write_pose(path: &Path, a_from_b: &Iso3) -> Result<(), Error> {
 /// [`Error::Io`], and [`Error::Parse`] naming the line of a bad number, a short record or a matrix
 /// that is not rigid.
 pub fn read_trajectory_log(path: &Path) -> Result<Vec<Iso3>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::read_text_file(path)?;
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()

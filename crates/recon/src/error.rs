@@ -7,13 +7,13 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The view-set file could not be read.
-    #[error("{}: {source}", file.display())]
+    /// The view-set file could not be read (missing, over the text-file cap, not UTF-8).
+    #[error("{source}")]
     Read {
         /// The view-set file.
         file: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The reader's error (it names the file).
+        source: cellscan_io::Error,
     },
     /// The view-set file does not parse (JSON or TOML syntax, an unknown or mistyped field).
     #[error("{}: {message}", file.display())]

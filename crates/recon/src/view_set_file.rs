@@ -126,8 +126,8 @@ impl Ctx<'_> {
         let (text, place) = match v {
             Value::String(rel) => {
                 let path = self.path(rel);
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| self.err(field, format!("{}: {e}", path.display())))?;
+                let text = cellscan_io::read_text_file(&path)
+                    .map_err(|e| self.err(field, e.to_string()))?;
                 (text, format!(" ({})", path.display()))
             }
             Value::Object(_) => (v.to_string(), String::new()),
@@ -146,7 +146,7 @@ impl ViewSet {
     /// path, e.g. `views[2].base_from_flange`, and what is wrong with it). View data files are read later,
     /// by [`ViewSet::load_view`]; their existence is checked here.
     pub fn load(file: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(file).map_err(|source| Error::Read {
+        let text = cellscan_io::read_text_file(file).map_err(|source| Error::Read {
             file: file.to_path_buf(),
             source,
         })?;

@@ -137,7 +137,7 @@ impl JobReport {
     /// # Errors
     /// [`Error::Io`] or [`Error::Json`] naming the file (serde's line and column).
     pub fn read(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = cellscan_io::read_text_file(path)?;
         serde_json::from_str(&text).map_err(|e| Error::Json {
             path: path.to_path_buf(),
             message: e.to_string(),

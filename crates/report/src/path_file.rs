@@ -56,7 +56,7 @@ impl PathFile {
 /// [`Error::Io`] when it cannot be read, [`Error::Json`] with serde's line and column when it is
 /// malformed or a coordinate is not finite.
 pub fn read_path_file(path: &Path) -> Result<PathFile, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = cellscan_io::read_text_file(path)?;
     let file: PathFile = serde_json::from_str(&text).map_err(|e| Error::Json {
         path: path.to_path_buf(),
         message: e.to_string(),

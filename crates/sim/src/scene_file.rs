@@ -241,8 +241,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 /// [`Error::Io`] when the file cannot be read; [`Error::SceneFile`] with the line, column and
 /// field for bad TOML or a bad value.
 pub fn read_scene_file(path: &Path) -> Result<Simulation, Error> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| Error::Io(cellscan_io::Error::io(path, e)))?;
+    let text = cellscan_io::read_text_file(path)?;
     parse_scene(&text, path)
 }
 

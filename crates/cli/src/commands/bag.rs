@@ -267,8 +267,7 @@ fn extract_run(args: &BagExtractArgs) -> Result<()> {
         Some(path) => {
             let unit = crate::config::unit("pose-unit", args.pose_unit.as_deref())?
                 .unwrap_or(LengthUnit::Metre);
-            let text =
-                std::fs::read_to_string(path).map_err(|e| cellscan_io::Error::io(path, e))?;
+            let text = cellscan_io::read_text_file(path)?;
             match RobotPoses::parse(&text, args.pose_convention.as_deref(), unit) {
                 Ok(p) => Some(p),
                 Err((line, reason)) => bad_input!("{}: line {line}: {reason}", path.display()),

@@ -97,8 +97,7 @@ fn point(v: &Value, place: &str, scale: f64) -> Result<Point3> {
 }
 
 fn read_pairs(path: &Path, cad_unit: f64, scan_unit: f64) -> Result<Vec<(Point3, Point3)>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = cellscan_io::read_text_file(path)?;
     let v: Value = serde_json::from_str(&text).with_context(|| format!("{}", path.display()))?;
     let (cu, su) = match v.get("unit").and_then(Value::as_str) {
         Some(u) => {
@@ -210,8 +209,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
         scale: calib.scale,
     };
     if let (Some(input), Some(output)) = (&args.program, &args.program_out) {
-        let text = std::fs::read_to_string(input)
-            .with_context(|| format!("reading {}", input.display()))?;
+        let text = cellscan_io::read_text_file(input)?;
         let list = parse_pose_list(&text, &input.display().to_string())?;
         let format = match &args.robot {
             Some(r) => PoseListFormat::Robot(r.parse().with_context(|| "--robot")?),

@@ -37,7 +37,7 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
         (None, None) => bad_input!("give PAIRS.json or --scans VIEWS.json"),
     };
     let unit = config::unit("unit", args.unit.as_deref())?.unwrap_or(LengthUnit::Metre);
-    let text = std::fs::read_to_string(pairs).map_err(|e| cellscan_io::Error::io(pairs, e))?;
+    let text = cellscan_io::read_text_file(pairs)?;
     let file = pairs.display().to_string();
     let is_yaml = matches!(
         pairs

@@ -4,7 +4,7 @@
 //! The user's file is never rewritten: a copy goes into the job's output folder, with every
 //! relative path made absolute so that it still names the same files from there.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -21,8 +21,7 @@ impl ViewSetTree {
     /// # Errors
     /// It cannot be read or parsed, or has no `views` list.
     pub fn load(file: &Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let text = cellscan_io::read_text_file(file)?;
         let is_toml = file
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("toml"));

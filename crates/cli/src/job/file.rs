@@ -39,7 +39,7 @@
 //! available from the job file.
 
 use crate::exit::BadInput;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -192,8 +192,7 @@ impl Job {
     /// A file that cannot be read, TOML that does not parse (with its line), an unknown key, a
     /// stage whose input file does not exist, or a job with nothing to do: all bad input.
     pub fn load(file: &Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let text = cellscan_io::read_text_file(file)?;
         Self::parse(&text, file)
     }
 

@@ -42,8 +42,7 @@ pub fn stage_dir(job: &Job, name: &str) -> PathBuf {
 /// # Errors
 /// The file is missing or does not hold the transform.
 pub fn hand_eye_answer(file: &Path) -> Result<(&'static str, Value, String)> {
-    let text =
-        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    let text = cellscan_io::read_text_file(file)?;
     let v: Value =
         serde_json::from_str(&text).with_context(|| format!("parsing {}", file.display()))?;
     let unit = v
