@@ -8,7 +8,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// The view-set file could not be read (missing, over the text-file cap, not UTF-8).
-    #[error("{source}")]
+    #[error("cannot read the view set")]
     Read {
         /// The view-set file.
         file: PathBuf,

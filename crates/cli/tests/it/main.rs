@@ -10,6 +10,7 @@ mod depth2cloud;
 mod determinism;
 mod filter;
 mod handeye;
+mod hostile_text;
 mod info;
 mod interrupt;
 mod paint;
