@@ -112,6 +112,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         worst(&starts, &truth).0,
         worst(&starts, &truth).1
     );
+    let iterations: u32 = result.edges.iter().map(|e| e.iterations).sum();
+    println!(
+        "cellscan: {} edges ({} kept), {iterations} ICP iterations in all",
+        result.edges.len(),
+        result
+            .edges
+            .iter()
+            .filter(|e| e.status == cellscan_recon::EdgeStatus::Kept)
+            .count()
+    );
+    if std::env::args().any(|a| a == "--no-peer") {
+        return Ok(());
+    }
     let dir = tempfile::tempdir()?;
     for (k, c) in views.iter().enumerate() {
         write_cloud(

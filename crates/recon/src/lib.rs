@@ -11,6 +11,7 @@
 //! are unary measurements of a node's pose (the robot's).
 
 mod edge_kernel;
+mod edge_selection;
 mod error;
 mod fusion;
 mod graph_check;
@@ -25,6 +26,7 @@ mod view_set;
 mod view_set_file;
 
 pub use edge_kernel::EdgeKernel;
+pub use edge_selection::select_edges;
 pub use error::Error;
 pub use fusion::{FusionParams, fit_to_model, fuse};
 pub use graph_check::GraphError;

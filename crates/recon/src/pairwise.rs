@@ -16,8 +16,8 @@ use cellscan_cloud::Attributes;
 use cellscan_cloud::{Aabb, KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, Mat3, Mat6};
 use cellscan_register::{
-    AlignParams, FineResidual, Method, Pyramid, PyramidParams, align, align_cellscan_pyramids,
-    median_spacing_m,
+    AlignParams, FineResidual, Level, Method, Prepared, Pyramid, PyramidParams, align,
+    align_cellscan_pyramids, median_spacing_m,
 };
 use rayon::prelude::*;
 
@@ -35,6 +35,9 @@ pub struct PairParams {
     pub edge_sigma_m: f64,
     /// Points sampled per view to measure overlaps. Default 2000.
     pub overlap_samples: usize,
+    /// [`select_edges`] keeps each view's this many best-overlapping pairs (and what keeps the views
+    /// connected); `None` keeps every overlapping pair. Default `Some(4)`.
+    pub max_neighbours: Option<usize>,
     /// The registration (cellscan ICP by default).
     pub align: AlignParams,
 }
@@ -47,6 +50,7 @@ impl Default for PairParams {
             min_fitness: 0.3,
             edge_sigma_m: 0.0002,
             overlap_samples: 2000,
+            max_neighbours: Some(4),
             align: AlignParams::default(),
         }
     }
@@ -164,18 +168,26 @@ fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<Mat6> {
 /// Each view's cellscan ICP pyramid, built once for all its pairs (cellscan ICP only): one voxel
 /// ladder for every view, from `cellscan.voxel_m` or the median of the views' median spacings.
 /// `None` (then each pair builds its own) for other methods or when a pyramid cannot be built.
+///
+/// A view that already has normals (every preprocessed view has them, facing its camera) is its own
+/// finest level when no voxel is given: at the median spacing a voxel grid would only average away
+/// some of its points and estimate the same normals again.
 fn pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> {
     let c = &params.align.cellscan;
     if params.align.method != Method::Cellscan {
         return None;
     }
-    let v = c.voxel_m.or(params.align.voxel_m).unwrap_or_else(|| {
+    let given = c.voxel_m.or(params.align.voxel_m);
+    let reuse = given.is_none() && clouds.iter().all(|cl| cl.normals.is_some());
+    let finest: Vec<Option<Prepared>> = clouds
+        .par_iter()
+        .map(|cl| Prepared::new(cl.clone()).ok())
+        .collect();
+    let v = given.unwrap_or_else(|| {
         let mut spacing: Vec<f64> = clouds
             .iter()
-            .filter_map(|cl| {
-                let tree = KdTree::build(&cl.positions).ok()?;
-                median_spacing_m(cl, &tree)
-            })
+            .zip(&finest)
+            .filter_map(|(cl, p)| median_spacing_m(cl, &p.as_ref()?.index))
             .collect();
         spacing.sort_by(f64::total_cmp);
         spacing.get(spacing.len() / 2).copied().unwrap_or(0.0)
@@ -183,20 +195,40 @@ fn pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> 
     if !(v.is_finite() && v > 0.0) {
         return None;
     }
-    let p = PyramidParams {
-        voxels_m: c.voxels_m(v),
-        needs: Attributes {
-            normals: true,
-            covariances: c.fine_residual == FineResidual::Gicp,
-            ..Attributes::default()
-        },
-        prepare: c.prepare,
+    let voxels = c.voxels_m(v);
+    let needs = Attributes {
+        normals: true,
+        covariances: c.fine_residual == FineResidual::Gicp,
+        ..Attributes::default()
     };
+    let reuse =
+        reuse && !needs.covariances && c.prepare.finest_knn.is_none() && !c.prepare.denoise_finest;
     clouds
         .par_iter()
-        .map(|cl| Pyramid::build(cl, &p))
-        .collect::<Result<Vec<_>, _>>()
-        .ok()
+        .zip(finest)
+        .map(|(cl, fine)| {
+            if !reuse || voxels.len() < 2 {
+                let p = PyramidParams {
+                    voxels_m: voxels.clone(),
+                    needs,
+                    prepare: c.prepare,
+                };
+                return Pyramid::build(cl, &p).ok();
+            }
+            let p = PyramidParams {
+                voxels_m: voxels[..voxels.len() - 1].to_vec(),
+                needs,
+                prepare: c.prepare,
+            };
+            let mut pyramid = Pyramid::build(cl, &p).ok()?;
+            pyramid.levels.push(Level {
+                voxel_m: v,
+                prepared: fine?,
+                denoised: None,
+            });
+            Some(pyramid)
+        })
+        .collect()
 }
 
 /// cellscan ICP of one pair on the views' pyramids, skipping coarse levels too small in either.

@@ -1,6 +1,7 @@
 //! The whole reconstruction: load and preprocess the views, register the overlapping pairs, optimise
 //! the pose graph (edges + the robot's poses as priors), fuse.
 
+use crate::edge_selection::select_edges;
 use crate::fusion::{FusionParams, fit_to_model, fuse};
 use crate::pairwise::{EdgeStatus, PairEdge, PairParams, find_overlaps, register_pairs};
 use crate::{
@@ -41,7 +42,7 @@ impl Default for ReconParams {
     fn default() -> Self {
         Self {
             voxel_m: 0.003,
-            pairs: PairParams::default(),
+            pairs: recon_pairs(),
             graph: PoseGraphParams::default(),
             prior_sigma: Some((1f64.to_radians(), 0.005)),
             anchor: None,
@@ -50,6 +51,17 @@ impl Default for ReconParams {
             fusion: FusionParams::default(),
         }
     }
+}
+
+/// The pairwise stage of [`ReconParams::default`]: [`PairParams::default`] with cellscan ICP's finest
+/// stage stopping at steps of 1e-2 voxel instead of 1e-3. A depth camera's noise (about 1 mm at
+/// 0.35 m for a D435) leaves a pair's ICP minimum uncertain by tens of micrometres at least, so
+/// the last tenths of the finest stage's iterations only walk about inside that uncertainty
+/// (measured on the `multiview` bench's pairs: the same errors to the truth, 1.5x faster).
+fn recon_pairs() -> PairParams {
+    let mut p = PairParams::default();
+    p.align.cellscan.fine_tolerance = 1e-2;
+    p
 }
 
 /// One view's outcome.
@@ -86,6 +98,8 @@ pub struct Timing {
     pub graph_s: f64,
     /// Fusion.
     pub fusion_s: f64,
+    /// Pair registrations, both passes.
+    pub registrations: usize,
 }
 
 /// What [`reconstruct`] returns.
@@ -212,7 +226,7 @@ pub fn reconstruct_with_progress(
         .zip(&starts)
         .map(|(c, p)| c.transformed(p))
         .collect();
-    let overlaps = find_overlaps(&in_world, &params.pairs);
+    let overlaps = select_edges(n, &find_overlaps(&in_world, &params.pairs), &params.pairs);
     progress.start(Stage::Pairwise, overlaps.len() as u64);
     let mut edges = register_pairs(&clouds, &starts, &overlaps, &params.pairs, progress);
     let t2 = Instant::now();
@@ -220,6 +234,7 @@ pub fn reconstruct_with_progress(
     let mut result = solve_graph(&starts, &starts, &mut edges, params)?;
     progress.advance();
     let mut second_pass_s = 0.0;
+    let mut registrations = edges.len();
     if let Some((rot, trans)) = params.refine {
         // Pairs that the graph disagrees with (or that failed, or were pruned) are registered again
         // from the graph's poses: a pair that fell into a local minimum from a poor start gets a
@@ -238,6 +253,7 @@ pub fn reconstruct_with_progress(
             let t = Instant::now();
             let again = register_pairs(&clouds, &result.nodes, &redo, &params.pairs, progress);
             second_pass_s = t.elapsed().as_secs_f64();
+            registrations += again.len();
             for e in &mut edges {
                 if e.status == EdgeStatus::Pruned {
                     e.status = EdgeStatus::Kept;
@@ -271,6 +287,7 @@ pub fn reconstruct_with_progress(
         needed: 1,
     })?;
     let views = (0..n)
+        .into_par_iter()
         .map(|k| {
             let d = pose_difference(&poses[k], &starts[k]);
             let (fitness, rmse_m) = fit_to_model(&clouds[k], &poses[k], &model_index, 2.0 * voxel);
@@ -294,6 +311,7 @@ pub fn reconstruct_with_progress(
         pairwise_s: (t2 - t1).as_secs_f64() + second_pass_s,
         graph_s: (t3 - t2).as_secs_f64() - second_pass_s,
         fusion_s: (t4 - t3).as_secs_f64(),
+        registrations,
     };
     Ok(Reconstruction {
         model,
