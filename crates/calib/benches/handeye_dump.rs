@@ -6,7 +6,7 @@
 //! follows the peers' protocol: trial 0 is timed `REPS` times, the others once; min and median over all.
 
 use cellscan_calib::{
-    Chain, HandEyeParams, Kernel, Method, Mount, RefineParams, calibrate, parse_stations,
+    Chain, HandEyeParams, Method, Mount, NoiseModel, RefineParams, calibrate, parse_stations,
 };
 use cellscan_geom::{Iso3, LengthUnit, parse_pose, pose_difference};
 use serde_json::Value;
@@ -114,28 +114,28 @@ fn main() {
                 .hand_eye
                 .camera_transform()
         });
-        let iterated = HandEyeParams {
+        let robust_only = HandEyeParams {
             refine: Some(RefineParams {
-                sigma_rounds: 10,
+                ml_rounds: 0,
                 ..Default::default()
             }),
             ..Default::default()
         };
-        ours("refined(all, sigma iterated)", trial, &x_true, &|| {
-            calibrate(&set.stations, Mount::EyeInHand, &iterated)
+        ours("refined(all, robust stage only)", trial, &x_true, &|| {
+            calibrate(&set.stations, Mount::EyeInHand, &robust_only)
                 .expect("calibrate")
                 .hand_eye
                 .camera_transform()
         });
-        let l2 = HandEyeParams {
+        let isotropic = HandEyeParams {
             refine: Some(RefineParams {
-                kernel: Kernel::L2,
+                noise_model: Some(NoiseModel::Isotropic),
                 ..Default::default()
             }),
             ..Default::default()
         };
-        ours("refined(all, L2)", trial, &x_true, &|| {
-            calibrate(&set.stations, Mount::EyeInHand, &l2)
+        ours("refined(all, isotropic noise)", trial, &x_true, &|| {
+            calibrate(&set.stations, Mount::EyeInHand, &isotropic)
                 .expect("calibrate")
                 .hand_eye
                 .camera_transform()

@@ -4,6 +4,7 @@
 use crate::error::CalibError;
 use crate::handeye_degeneracy::{DegeneracyParams, check_motions};
 use crate::handeye_method::Method;
+use crate::handeye_noise::Noise;
 use crate::handeye_quality::{
     PairResidual, Spread, StationResidual, Uncertainty, hessian_uncertainty, pair_residuals,
     sample_uncertainty, spread, station_residuals,
@@ -172,15 +173,19 @@ pub fn calibrate(
             iterations: r.iterations,
         });
     }
-    let final_sigma = refined
+    let final_noise = refined
         .as_ref()
-        .map_or(sigma, |r| (r.rotation_sigma_rad, r.translation_sigma_m));
+        .map_or(Noise::isotropic(sigma), |r| r.noise);
+    let final_sigma = (
+        final_noise.rotation_sigma_rad(),
+        final_noise.translation_sigma_m(),
+    );
     let residuals = station_residuals(
         &chain,
         &kept,
         &x,
         &y,
-        final_sigma,
+        &final_noise,
         refined.as_ref().map(|r| r.weights.as_slice()),
     );
     if chain.len() >= 4 {

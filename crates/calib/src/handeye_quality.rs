@@ -1,7 +1,9 @@
 //! How good a hand-eye answer is: residuals per station and per motion pair, the spread between
 //! solvers, outlier stations and the uncertainty of X (inverse Hessian, optionally a bootstrap).
 
-use crate::handeye_refine::{Refined, station_error};
+use crate::handeye_lm::normalized_norms;
+use crate::handeye_noise::Noise;
+use crate::handeye_refine::Refined;
 use crate::motion::Chain;
 use cellscan_geom::{Iso3, Vec3, pose_difference, se3_log};
 
@@ -15,10 +17,10 @@ pub struct StationResidual {
     pub rotation_rad: f64,
     /// Distance between `y_i`'s and `y`'s translations, metres (in `y`'s left frame: base for eye-in-hand).
     pub translation_m: f64,
-    /// The residual normalized by the noise σ (the refinement's, camera frame); ≈ 2.4 is typical, as
-    /// the norm of a 6-D standard normal.
+    /// The residual normalized by the noise (the refinement's covariance, camera frame); ≈ 2.4 is
+    /// typical, as the norm of a 6-D standard normal.
     pub score: f64,
-    /// The robust weight the refinement gave the station (1 when not refined).
+    /// The weight the refinement gave the station (0 when rejected as an outlier; 1 when not refined).
     pub weight: f64,
 }
 
@@ -53,20 +55,20 @@ pub struct Spread {
     pub translation_m: f64,
 }
 
-/// The residual of every station at (x, y), with scores from σ (radians, metres) and weights.
+/// The residual of every station at (x, y), with scores under `noise` and weights.
 pub(crate) fn station_residuals(
     chain: &Chain,
     input_index: &[usize],
     x: &Iso3,
     y: &Iso3,
-    sigma: (f64, f64),
+    noise: &Noise,
     weights: Option<&[f64]>,
 ) -> Vec<StationResidual> {
+    let scores = normalized_norms(chain, x, y, noise);
     (0..chain.len())
         .map(|i| {
             let d = pose_difference(&chain.y_at(i, x), y);
-            let (r, t) = station_error(chain, i, x, y);
-            let score = ((r / sigma.0).norm_squared() + (t / sigma.1).norm_squared()).sqrt();
+            let score = scores[i];
             StationResidual {
                 index: input_index[i],
                 rotation_rad: d.rotation_rad,

@@ -1,19 +1,34 @@
-//! Nonlinear refinement of `x` and `y` together: Levenberg-Marquardt over se(3) × se(3) with robust
-//! (IRLS) weights per station.
+//! Nonlinear refinement of `x` and `y` together: Levenberg-Marquardt over se(3) × se(3), the
+//! maximum-likelihood estimate for noise on the measured target poses, made robust by rejecting
+//! outlier stations first.
 //!
 //! Residual of station i (6 values): the measured `eye_i` against the one the model predicts,
-//! `ê_i = x⁻¹ hand_i⁻¹ y`: `r_i = [log(R_e R_êᵀ) / σ_R; (t_e − t_ê) / σ_t]`, in the camera frame, where
-//! the target poses' noise lives. We work on stations rather than on the n(n−1)/2 motion pairs: pairs
-//! share stations, so their errors are correlated and a pair cost over-weights some stations; with `y`
-//! as a nuisance unknown the station cost is the maximum-likelihood estimate under that noise.
-//! `σ_R` and `σ_t` (which put radians and metres on one scale) are estimated from the residuals
-//! (median of their norms, re-estimated after each solve, `sigma_rounds` solves) unless given.
+//! `ê_i = x⁻¹ hand_i⁻¹ y`: `e_i = [log(R_e R_êᵀ); t_e − t_ê]`, in the camera frame, where the target
+//! poses' noise lives (a rotation noise multiplied on the left of `camera_from_target`, a translation
+//! noise added to it), normalized by the noise model ([`Noise`]: `r_i = W e_i`). We work on stations
+//! rather than on the n(n−1)/2 motion pairs or on motions relative to one station: pairs share
+//! stations, so their errors are correlated and a pair cost over-weights some stations (a reference
+//! station's error enters every motion); with `y` as a nuisance unknown the station cost is the
+//! likelihood of the measurements themselves.
+//!
+//! Two stages:
+//! 1. Robust: an isotropic σ from the median residual norms of the start, the kernel's IRLS weights,
+//!    `sigma_rounds` solves re-estimating σ. Stations whose normalized residual then exceeds
+//!    `reject_score` are outliers (a flipped marker pose, a wrong robot pose) and get weight 0.
+//! 2. Maximum likelihood on the remaining stations: plain least squares under a noise covariance
+//!    fitted to their residuals (the model chosen by BIC unless given, see [`Noise`]), re-fitted after
+//!    each solve (`ml_rounds` solves, stopping once no σ moves by 1 %): the fixed point of that
+//!    alternation is the joint maximum-likelihood estimate of (x, y, Σ). The outlier test is then
+//!    repeated under the final noise (once).
+//!
 //! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is by central
 //! differences (12 columns, cheap at this size).
 
+use crate::handeye_lm::{cost, errors, lm, normal_equations, normalized_norms};
+use crate::handeye_noise::{Noise, NoiseModel};
 use crate::motion::Chain;
-use cellscan_geom::{Iso3, Vec3, Vec6, se3_exp, so3_log};
-use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use cellscan_geom::{Iso3, Vec3, Vec6, so3_log};
+use nalgebra::SMatrix;
 
 /// 12x12 matrices over `[δ_x; δ_y]`.
 pub type Mat12 = SMatrix<f64, 12, 12>;
@@ -58,18 +73,27 @@ impl Kernel {
 /// Parameters of [`refine`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineParams {
-    /// Robust kernel; default Huber with c = 3.5 (about the 95 % quantile of a 6-D normal's norm, so
-    /// inliers keep weight 1).
+    /// Robust kernel of the first stage; default Huber with c = 3.5 (about the 95 % quantile of a 6-D
+    /// normal's norm, so inliers keep weight 1).
     pub kernel: Kernel,
-    /// Maximum LM iterations per round; default 50.
+    /// Maximum LM iterations per solve; default 50.
     pub max_iterations: u32,
-    /// Noise of the target rotations, radians; `None` (default) estimates it from the residuals.
+    /// Noise of the target rotations, radians; `None` (default) estimates the noise from the residuals.
     pub rotation_sigma_rad: Option<f64>,
-    /// Noise of the target translations, metres; `None` (default) estimates it from the residuals.
+    /// Noise of the target translations, metres; `None` (default) estimates the noise from the residuals.
     pub translation_sigma_m: Option<f64>,
-    /// Solves with estimated σ: the first from the start's residuals, each next one after
+    /// Solves of the robust stage: the first with σ from the start's residuals, each next one after
     /// re-estimating σ from the previous solve's (stopping early once σ moves less than 1 %); default 2.
     pub sigma_rounds: u32,
+    /// A station whose normalized residual after the robust stage exceeds this is left out of the
+    /// maximum-likelihood stage; default `Some(5.0)` (a 6-D standard normal's norm exceeds 5 with
+    /// probability 3·10⁻⁴). `None` keeps every station.
+    pub reject_score: Option<f64>,
+    /// The noise covariance of the maximum-likelihood stage; `None` (default) picks it by BIC.
+    pub noise_model: Option<NoiseModel>,
+    /// Solves of the maximum-likelihood stage (each after re-fitting the noise); default 4; 0 stops
+    /// after the robust stage.
+    pub ml_rounds: u32,
 }
 
 impl Default for RefineParams {
@@ -80,6 +104,9 @@ impl Default for RefineParams {
             rotation_sigma_rad: None,
             translation_sigma_m: None,
             sigma_rounds: 2,
+            reject_score: Some(5.0),
+            noise_model: None,
+            ml_rounds: 4,
         }
     }
 }
@@ -91,62 +118,111 @@ pub struct Refined {
     pub x: Iso3,
     /// The refined `y`.
     pub y: Iso3,
-    /// LM iterations over all rounds.
+    /// LM iterations over all solves.
     pub iterations: u32,
-    /// True when the last round stopped on a small step rather than the iteration limit.
+    /// True when the last solve stopped on a small step rather than the iteration limit.
     pub converged: bool,
-    /// The robust cost `Σ w_i |r_i|²` at the start (with the final σ) ...
+    /// The cost `Σ w_i |r_i|²` at the start (with the final noise and weights) ...
     pub initial_cost: f64,
     /// ... and at the end.
     pub final_cost: f64,
-    /// The σ_R used, radians.
+    /// The final noise model and covariance of the target poses.
+    pub noise: Noise,
+    /// The noise's root-mean-square σ of the rotation components, radians.
     pub rotation_sigma_rad: f64,
-    /// The σ_t used, metres.
+    /// The noise's root-mean-square σ of the translation components, metres.
     pub translation_sigma_m: f64,
     /// Normalized residual norm `|r_i|` per station at the end.
     pub normalized_residuals: Vec<f64>,
-    /// Robust weight per station at the end.
+    /// Weight per station at the end (0 for a rejected station; 1, or the kernel's, for the others).
     pub weights: Vec<f64>,
     /// Covariance of `[δ_x; δ_y]` (right perturbations: rotation then translation, each in the frame of
-    /// the transform's right side), `s² (JᵀWJ)⁻¹` with `s² = Σ w r² / (6n − 12)`; `None` if singular.
+    /// the transform's right side), `s² (JᵀWJ)⁻¹` with `s² = Σ w r² / (6m − 12)` over the m kept
+    /// stations; `None` if singular.
     pub covariance: Option<Mat12>,
 }
 
 /// Refines `x` and `y` of `hand_i * x * eye_i == y` from the starting values `x0`, `y0`.
 pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refined {
-    let fixed = params.rotation_sigma_rad.zip(params.translation_sigma_m);
+    let fixed = params
+        .rotation_sigma_rad
+        .zip(params.translation_sigma_m)
+        .map(Noise::isotropic);
+    let n = chain.len();
+    let (mut x, mut y) = (x0, y0);
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut noise = fixed.unwrap_or_else(|| Noise::isotropic(estimate_sigmas(chain, &x, &y)));
+    let robust = |s: f64| params.kernel.weight(s);
     let rounds = if fixed.is_some() {
         1
     } else {
         params.sigma_rounds.max(1)
     };
-    let (mut x, mut y) = (x0, y0);
-    let mut iterations = 0;
-    let mut converged = false;
-    let mut sigma = fixed.unwrap_or_else(|| estimate_sigmas(chain, &x, &y));
     for round in 0..rounds {
         if round > 0 {
-            let next = estimate_sigmas(chain, &x, &y);
-            let moved = |a: f64, b: f64| (a - b).abs() > 0.01 * b;
-            if round > 1 && !moved(next.0, sigma.0) && !moved(next.1, sigma.1) {
+            let next = Noise::isotropic(estimate_sigmas(chain, &x, &y));
+            if round > 1 && next.moved_from(&noise) < 0.01 {
                 break;
             }
-            sigma = next;
+            noise = next;
         }
-        let (nx, ny, it, conv) = lm(chain, x, y, sigma, params);
+        let w = |_: usize, s: f64| robust(s);
+        let (nx, ny, it, conv) = lm(chain, x, y, &noise, params, &w);
         (x, y, converged) = (nx, ny, conv);
         iterations += it;
     }
-    let initial_cost = cost(chain, &x0, &y0, sigma, &params.kernel);
-    let final_cost = cost(chain, &x, &y, sigma, &params.kernel);
-    let r = residuals(chain, &x, &y, sigma);
-    let normalized_residuals: Vec<f64> = r.iter().map(|ri| ri.norm()).collect();
-    let weights: Vec<f64> = normalized_residuals
+    let mut weights: Vec<f64> = normalized_norms(chain, &x, &y, &noise)
         .iter()
-        .map(|&s| params.kernel.weight(s))
+        .map(|&s| robust(s))
         .collect();
-    let (jtj, _) = normal_equations(chain, &x, &y, sigma, &weights);
-    let dof = (6 * chain.len()).saturating_sub(12).max(1) as f64;
+    if params.ml_rounds > 0 {
+        let mut keep = kept(
+            &normalized_norms(chain, &x, &y, &noise),
+            params.reject_score,
+        );
+        for pass in 0..2 {
+            for round in 0..params.ml_rounds {
+                if fixed.is_none() {
+                    let e: Vec<Vec6> = errors(chain, &x, &y)
+                        .into_iter()
+                        .zip(&keep)
+                        .filter_map(|(e, &k)| k.then_some(e))
+                        .collect();
+                    let fitted = match params.noise_model {
+                        Some(model) => Noise::fit(model, &e),
+                        None => Noise::select(&e),
+                    };
+                    if let Some(next) = fitted {
+                        let moved = next.moved_from(&noise);
+                        noise = next;
+                        if round > 0 && moved < 0.01 {
+                            break;
+                        }
+                    }
+                }
+                let w = |i: usize, _: f64| if keep[i] { 1.0 } else { 0.0 };
+                let (nx, ny, it, conv) = lm(chain, x, y, &noise, params, &w);
+                (x, y, converged) = (nx, ny, conv);
+                iterations += it;
+            }
+            let again = kept(
+                &normalized_norms(chain, &x, &y, &noise),
+                params.reject_score,
+            );
+            if again == keep || pass == 1 {
+                break;
+            }
+            keep = again;
+        }
+        weights = keep.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    }
+    let initial_cost = cost(chain, &x0, &y0, &noise, &weights);
+    let final_cost = cost(chain, &x, &y, &noise, &weights);
+    let normalized_residuals = normalized_norms(chain, &x, &y, &noise);
+    let (jtj, _) = normal_equations(chain, &x, &y, &noise, &weights);
+    let m = weights.iter().filter(|&&w| w > 0.0).count().min(n);
+    let dof = (6 * m).saturating_sub(12).max(1) as f64;
     let covariance = jtj.try_inverse().map(|inv| inv * (final_cost / dof));
     Refined {
         x,
@@ -155,11 +231,25 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
         converged,
         initial_cost,
         final_cost,
-        rotation_sigma_rad: sigma.0,
-        translation_sigma_m: sigma.1,
+        rotation_sigma_rad: noise.rotation_sigma_rad(),
+        translation_sigma_m: noise.translation_sigma_m(),
+        noise,
         normalized_residuals,
         weights,
         covariance,
+    }
+}
+
+/// Which stations pass the outlier test (all when there is no threshold, or when fewer than 3 would).
+fn kept(norms: &[f64], reject_score: Option<f64>) -> Vec<bool> {
+    let keep: Vec<bool> = norms
+        .iter()
+        .map(|&s| reject_score.is_none_or(|c| s <= c))
+        .collect();
+    if keep.iter().filter(|&&k| k).count() < 3 {
+        vec![true; norms.len()]
+    } else {
+        keep
     }
 }
 
@@ -197,121 +287,6 @@ pub(crate) fn median(v: &mut [f64]) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
-}
-
-fn residuals(chain: &Chain, x: &Iso3, y: &Iso3, sigma: (f64, f64)) -> Vec<Vec6> {
-    (0..chain.len())
-        .map(|i| {
-            let (r, t) = station_error(chain, i, x, y);
-            let (r, t) = (r / sigma.0, t / sigma.1);
-            Vec6::new(r.x, r.y, r.z, t.x, t.y, t.z)
-        })
-        .collect()
-}
-
-fn cost(chain: &Chain, x: &Iso3, y: &Iso3, sigma: (f64, f64), kernel: &Kernel) -> f64 {
-    residuals(chain, x, y, sigma)
-        .iter()
-        .map(|r| kernel.weight(r.norm()) * r.norm_squared())
-        .sum()
-}
-
-fn apply(x: &Iso3, y: &Iso3, delta: &SVector<f64, 12>) -> (Iso3, Iso3) {
-    let dx = Vec6::from_iterator(delta.iter().take(6).copied());
-    let dy = Vec6::from_iterator(delta.iter().skip(6).copied());
-    (x * se3_exp(&dx), y * se3_exp(&dy))
-}
-
-/// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.
-fn normal_equations(
-    chain: &Chain,
-    x: &Iso3,
-    y: &Iso3,
-    sigma: (f64, f64),
-    weights: &[f64],
-) -> (Mat12, SVector<f64, 12>) {
-    const H: f64 = 1e-6;
-    let n = chain.len();
-    let r0 = residuals(chain, x, y, sigma);
-    let mut jac = DMatrix::<f64>::zeros(6 * n, 12);
-    for k in 0..12 {
-        let mut d = SVector::<f64, 12>::zeros();
-        d[k] = H;
-        let (xp, yp) = apply(x, y, &d);
-        let (xm, ym) = apply(x, y, &(-d));
-        let rp = residuals(chain, &xp, &yp, sigma);
-        let rm = residuals(chain, &xm, &ym, sigma);
-        for i in 0..n {
-            for c in 0..6 {
-                jac[(6 * i + c, k)] = (rp[i][c] - rm[i][c]) / (2.0 * H);
-            }
-        }
-    }
-    let mut r = DVector::<f64>::zeros(6 * n);
-    for i in 0..n {
-        let sw = weights[i].sqrt();
-        for c in 0..6 {
-            r[6 * i + c] = r0[i][c] * sw;
-            for k in 0..12 {
-                jac[(6 * i + c, k)] *= sw;
-            }
-        }
-    }
-    let jtj = jac.transpose() * &jac;
-    let jtr = jac.transpose() * r;
-    (
-        Mat12::from_fn(|i, j| jtj[(i, j)]),
-        SVector::<f64, 12>::from_fn(|i, _| jtr[i]),
-    )
-}
-
-/// One round of LM at fixed σ; returns (x, y, iterations, converged).
-fn lm(
-    chain: &Chain,
-    mut x: Iso3,
-    mut y: Iso3,
-    sigma: (f64, f64),
-    params: &RefineParams,
-) -> (Iso3, Iso3, u32, bool) {
-    let mut lambda = 1e-4;
-    let mut current = cost(chain, &x, &y, sigma, &params.kernel);
-    for it in 0..params.max_iterations {
-        let weights: Vec<f64> = residuals(chain, &x, &y, sigma)
-            .iter()
-            .map(|r| params.kernel.weight(r.norm()))
-            .collect();
-        let (jtj, jtr) = normal_equations(chain, &x, &y, sigma, &weights);
-        let mut accepted = false;
-        for _ in 0..10 {
-            let mut a = jtj;
-            for k in 0..12 {
-                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
-            }
-            let Some(delta) = a.cholesky().map(|c| -c.solve(&jtr)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let (nx, ny) = apply(&x, &y, &delta);
-            let candidate = cost(chain, &nx, &ny, sigma, &params.kernel);
-            if candidate.is_finite() && candidate <= current {
-                (x, y) = (nx, ny);
-                let gain = current - candidate;
-                current = candidate;
-                lambda = (lambda * 0.3).max(1e-12);
-                accepted = true;
-                if delta.norm() < 1e-10 || gain <= 1e-12 * current.max(1e-300) {
-                    return (x, y, it + 1, true);
-                }
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !accepted {
-            // No step lowers the cost: a (local) minimum at this precision.
-            return (x, y, it + 1, true);
-        }
-    }
-    (x, y, params.max_iterations, false)
 }
 
 #[cfg(test)]

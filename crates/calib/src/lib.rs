@@ -4,6 +4,18 @@
 //! `hand_i * x * eye_i == y` ([`Chain`]), for both mounts, so that every solver is written once. The
 //! answers are named by their frames ([`EyeInHand`] `flange_from_camera`, [`EyeToHand`]
 //! `base_from_camera`), so an inverted transform cannot be passed by accident.
+//!
+//! Frame directions: `a_from_b` maps coordinates in frame b to frame a (`base_from_flange` is the
+//! flange's pose in the base frame, what a robot controller reports; `camera_from_target` is the
+//! target's pose in the camera frame, what a marker or board detector reports). handeye_calib_camodocal's
+//! `TransformPairsInput.yml` ([`parse_camodocal_stations`]) holds `T1_i = base_from_flange`
+//! (`lookupTransform(base_link, ee_link)`) and `T2_i = camera_from_target` (`lookupTransform(camera,
+//! ar_marker)`); its example is eye-to-hand (marker on the arm tip), and its `CalibratedTransform.yml`
+//! is our `flange_from_target`.
+//!
+//! The refinement ([`refine`]) is the maximum-likelihood estimate for Gaussian noise on the measured
+//! target poses (rotation noise multiplied on the left of `camera_from_target`, translation noise added,
+//! covariance fitted to the data, [`Noise`]), after rejecting outlier stations.
 
 mod andreff;
 mod cad;
@@ -12,7 +24,9 @@ mod error;
 mod handeye;
 mod handeye_degeneracy;
 mod handeye_linalg;
+mod handeye_lm;
 mod handeye_method;
+mod handeye_noise;
 mod handeye_quality;
 mod handeye_refine;
 mod handeye_scans;
@@ -36,6 +50,7 @@ pub use error::CalibError;
 pub use handeye::{HandEyeParams, HandEyeReport, Solution, calibrate};
 pub use handeye_degeneracy::{DegeneracyParams, check_motions, motion_spread};
 pub use handeye_method::Method;
+pub use handeye_noise::{Noise, NoiseModel};
 pub use handeye_quality::{PairResidual, Spread, StationResidual, Uncertainty};
 pub use handeye_refine::{Kernel, Mat12, RefineParams, Refined, refine};
 pub use handeye_scans::{ScanParams, ScanReport, calibrate_from_scans, load_scans};

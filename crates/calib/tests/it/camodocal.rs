@@ -32,7 +32,7 @@ use cellscan_calib::{
 use cellscan_geom::{Iso3, Mat3, Quat, pose_difference};
 use nalgebra::{Quaternion, Translation3};
 
-fn input() -> Option<String> {
+pub(crate) fn input() -> Option<String> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/handeye_camodocal/TransformPairsInput.yml");
     match std::fs::read_to_string(&path) {
@@ -45,7 +45,7 @@ fn input() -> Option<String> {
 }
 
 /// `CalibratedTransform.yml`'s result (terminal_session.txt, "Result from /ee_link to /ar_marker_0").
-fn published() -> Iso3 {
+pub(crate) fn published() -> Iso3 {
     let r = Mat3::new(
         -0.980558, 0.184959, 0.0655414, 0.0495028, -0.0900424, 0.994707, 0.189881, 0.978613,
         0.0791359,
@@ -307,19 +307,24 @@ fn camodocal_residual(a: &Iso3, b: &Iso3, x: &Iso3) -> f64 {
 
 /// CamOdoCal's motions `A_i = T1_0⁻¹ T1_i`, `B_i = T2_0⁻¹ T2_i`, leaving out `skip`.
 fn camodocal_motions(pairs: &[(Iso3, Iso3)], skip: Option<usize>) -> Vec<(Iso3, Iso3)> {
-    (1..pairs.len())
-        .filter(|&i| Some(i) != skip)
-        .map(|i| {
-            (
-                pairs[0].0.inverse() * pairs[i].0,
-                pairs[0].1.inverse() * pairs[i].1,
-            )
-        })
+    camodocal_motions_from(pairs, 0, skip)
+}
+
+/// CamOdoCal's motions with station `reference` in place of station 0, leaving out `skip`.
+pub(crate) fn camodocal_motions_from(
+    pairs: &[(Iso3, Iso3)],
+    reference: usize,
+    skip: Option<usize>,
+) -> Vec<(Iso3, Iso3)> {
+    let (r1, r2) = (pairs[reference].0.inverse(), pairs[reference].1.inverse());
+    (0..pairs.len())
+        .filter(|&i| i != reference && Some(i) != skip)
+        .map(|i| (r1 * pairs[i].0, r2 * pairs[i].1))
         .collect()
 }
 
 /// Ceres' cost `½ Σ r_i²` of CamOdoCal's residuals.
-fn camodocal_cost(motions: &[(Iso3, Iso3)], x: &Iso3) -> f64 {
+pub(crate) fn camodocal_cost(motions: &[(Iso3, Iso3)], x: &Iso3) -> f64 {
     motions
         .iter()
         .map(|(a, b)| camodocal_residual(a, b, x).powi(2))
@@ -328,7 +333,7 @@ fn camodocal_cost(motions: &[(Iso3, Iso3)], x: &Iso3) -> f64 {
 }
 
 /// Minimises CamOdoCal's cost over X from `x0` (Levenberg-Marquardt, numeric Jacobian, right perturbation).
-fn minimise_camodocal(motions: &[(Iso3, Iso3)], x0: Iso3) -> Iso3 {
+pub(crate) fn minimise_camodocal(motions: &[(Iso3, Iso3)], x0: Iso3) -> Iso3 {
     use cellscan_geom::{Vec6, se3_exp};
     let res = |x: &Iso3| -> Vec<f64> {
         motions

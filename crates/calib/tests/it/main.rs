@@ -7,6 +7,7 @@ mod cad_data;
 mod cad_options;
 mod cad_sim;
 mod camodocal;
+mod camodocal_conditioning;
 mod files;
 mod hostile;
 mod refine;
