@@ -58,6 +58,12 @@ impl RobotPoses {
                 continue;
             }
             let fields = split(line);
+            if fields.is_empty() {
+                return Err((
+                    line_no,
+                    format!("`{line}` holds only separators, no fields"),
+                ));
+            }
             if !seen_first {
                 seen_first = true;
                 if fields[0].parse::<f64>().is_err() {

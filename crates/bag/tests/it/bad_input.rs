@@ -196,3 +196,35 @@ fn garbage_and_other_formats_are_errors() {
         assert!(e.contains(what), "{name}: {e}");
     }
 }
+
+/// Found by the `robot_poses` fuzz target: a line of only separators (`,`) after blank lines
+/// indexed an empty field list. Every checked-in fuzz input must be an error naming its line, not a panic.
+#[test]
+fn fuzz_found_pose_logs_are_errors() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fuzz");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if !path
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("robot_poses")
+        {
+            continue;
+        }
+        let text = String::from_utf8_lossy(&std::fs::read(&path).unwrap()).into_owned();
+        for convention in [None, Some("dobot")] {
+            let (line, reason) = cellscan_bag::RobotPoses::parse(
+                &text,
+                convention,
+                cellscan_geom::LengthUnit::Millimetre,
+            )
+            .unwrap_err();
+            assert!(line >= 1 && !reason.is_empty(), "{}", path.display());
+        }
+        seen += 1;
+    }
+    assert!(seen >= 1, "no robot_poses inputs in {dir}");
+}
