@@ -5,7 +5,8 @@
 //! and kd-trees are built beforehand. Prints time / iterations / rotation and translation error per method.
 //! The classic methods stop on small_gicp's step criteria (0.1°, 1e-3 mm) or Open3D's relative change
 //! (1e-6), whichever comes first; cellscan ICP uses its own per-stage tolerances (`--coarse-tol`,
-//! `--fine-tol`; `--kappa`, `--fine symmetric|p2plane|gicp` select variants, `--from-gt` starts
+//! `--fine-tol`; `--kappa`, `--fine symmetric|frozen|p2plane|gicp`, `--border R|off` select variants,
+//! `--low-noise` starts from [`CellscanParams::low_noise`] instead of the default, `--from-gt` starts
 //! every method at the truth).
 
 use cellscan_geom::{Iso3, LengthUnit, parse_pose, pose_difference};
@@ -114,13 +115,14 @@ fn main() -> Res<()> {
         let sf = prepared(&dir, &format!("{src}_down.ply"), knn)?;
         let tc = prepared(&dir, &format!("{tgt}_coarse.ply"), knn)?;
         let tf = prepared(&dir, &format!("{tgt}_down.ply"), knn)?;
-        let fine_knn: usize = flag("--fine-knn").map_or(
-            Ok(CellscanParams::low_noise()
-                .prepare
-                .finest_knn
-                .unwrap_or(knn)),
-            |s| s.parse(),
-        )?;
+        let low_noise = args.iter().any(|a| a == "--low-noise");
+        let base = if low_noise {
+            CellscanParams::low_noise()
+        } else {
+            CellscanParams::default()
+        };
+        let fine_knn: usize =
+            flag("--fine-knn").map_or(Ok(base.prepare.finest_knn.unwrap_or(knn)), |s| s.parse())?;
         let cell = |p: &Prepared, name: &str| -> Res<Prepared> {
             if fine_knn == knn {
                 Ok(p.clone())
@@ -180,7 +182,7 @@ fn main() -> Res<()> {
                 },
                 ..AlignParams::default()
             };
-            let defaults = CellscanParams::low_noise();
+            let defaults = base.clone();
             let cellscan = CellscanParams {
                 max_dist_m: Some(corr_c),
                 max_iterations: max_iter,
@@ -203,7 +205,13 @@ fn main() -> Res<()> {
                     Some("p2plane") => FineResidual::PointToPlane,
                     Some("gicp") => FineResidual::Gicp,
                     Some("symmetric") => FineResidual::Symmetric,
-                    _ => FineResidual::FrozenSymmetric,
+                    Some("frozen") => FineResidual::FrozenSymmetric,
+                    _ => defaults.fine_residual,
+                },
+                border_ratio: match flag("--border").as_deref() {
+                    None => defaults.border_ratio,
+                    Some("off") => None,
+                    Some(s) => Some(s.parse()?),
                 },
                 ..defaults
             };

@@ -58,6 +58,10 @@ pub struct CellscanParams {
     pub prepare: PrepareParams,
     /// The residual of the finest level. Default [`FineResidual::Symmetric`].
     pub fine_residual: FineResidual,
+    /// The finest stage drops the pairs whose target point is on the target's border: its
+    /// one-sidedness ([`Denoised::one_sided`], step 3a of `cellscan_icp.md`) above this. Default
+    /// `Some(0.3)`; `None` keeps them ([`CellscanParams::low_noise`]).
+    pub border_ratio: Option<f64>,
 }
 
 /// The residual of cellscan ICP's finest level (the coarse levels always use symmetric point-to-plane).
@@ -93,6 +97,7 @@ impl Default for CellscanParams {
             fine_tolerance: 1e-3,
             prepare: PrepareParams::default(),
             fine_residual: FineResidual::Symmetric,
+            border_ratio: Some(0.3),
         }
     }
 }
@@ -105,6 +110,7 @@ impl CellscanParams {
     pub fn low_noise() -> Self {
         Self {
             fine_kernel_kappa: None,
+            border_ratio: None,
             denoise_min_noise: Some(0.1),
             fine_residual: FineResidual::FrozenSymmetric,
             prepare: PrepareParams {
@@ -164,9 +170,21 @@ pub fn align_cellscan_pyramids(
     let bound = params
         .max_dist_m
         .unwrap_or_else(|| local.max(rms_radius_m(&s0.prepared.cloud)));
-    let fine = denoised_finest(target, source, params)?;
-    let fine = fine.as_ref().map(|(t, s)| (&t.prepared, &s.prepared));
-    let wide = run_schedule(target, source, fine, init_target_from_source, bound, params)?;
+    let denoised = denoised_finest(target, source, params)?;
+    let fine = denoised.as_ref().map(|(t, s)| (&t.prepared, &s.prepared));
+    let border = target_border(target, params);
+    let fine = Fine {
+        clouds: fine,
+        excluded: border.as_deref(),
+    };
+    let wide = run_schedule(
+        target,
+        source,
+        &fine,
+        init_target_from_source,
+        bound,
+        params,
+    )?;
     if params.max_dist_m.is_some() || bound <= local {
         return Ok(wide);
     }
@@ -176,7 +194,14 @@ pub fn align_cellscan_pyramids(
     if d.translation_m + d.rotation_rad * radius <= local {
         return Ok(wide);
     }
-    let mut near = run_schedule(target, source, fine, init_target_from_source, local, params)?;
+    let mut near = run_schedule(
+        target,
+        source,
+        &fine,
+        init_target_from_source,
+        local,
+        params,
+    )?;
     near.iterations += wide.iterations;
     let better =
         near.fitness > wide.fitness || (near.fitness == wide.fitness && near.rmse_m < wide.rmse_m);
@@ -188,6 +213,13 @@ pub fn align_cellscan_pyramids(
             ..wide
         }
     })
+}
+
+/// What the finest stage runs on: the projected clouds (target, source) instead of the level's, and
+/// the target points it may not match.
+struct Fine<'a> {
+    clouds: Option<(&'a Prepared, &'a Prepared)>,
+    excluded: Option<&'a [bool]>,
 }
 
 /// Both finest levels projected onto their local planes when both are noisy (see
@@ -219,12 +251,24 @@ fn denoised_finest<'a>(
     Ok((noisy(&tp) && noisy(&sp) && v > 0.0).then_some((tp, sp)))
 }
 
+/// The target's finest-level border points (one-sidedness above [`CellscanParams::border_ratio`]),
+/// from its [`Level::denoised`] analysis when the pyramid has one, else measured here.
+fn target_border(target: &Pyramid, params: &CellscanParams) -> Option<Vec<bool>> {
+    let (r, t) = (params.border_ratio?, target.finest()?);
+    let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
+    let mask = |x: &[f32]| x.iter().map(|&x| f64::from(x) > r).collect();
+    Some(match &t.denoised {
+        Some(d) => mask(&d.one_sided),
+        None => mask(&crate::border::one_sidedness(&t.prepared, k)),
+    })
+}
+
 /// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`; `fine` replaces
 /// the finest level's clouds (target, source).
 fn run_schedule(
     target: &Pyramid,
     source: &Pyramid,
-    fine: Option<(&Prepared, &Prepared)>,
+    fine: &Fine<'_>,
     init: Iso3,
     first_bound_m: f64,
     params: &CellscanParams,
@@ -244,11 +288,13 @@ fn run_schedule(
         } else {
             params.coarse_tolerance
         };
-        let (tc, sc) = match fine {
-            Some(f) if l + 1 == n => f,
+        let finest = l + 1 == n;
+        let (tc, sc) = match fine.clouds {
+            Some(f) if finest => f,
             _ => (&tl.prepared, &sl.prepared),
         };
-        let mut r = stage(tc, sc, t, dist, v, tol, params, l + 1 == n);
+        let excluded = fine.excluded.filter(|_| finest);
+        let mut r = stage(tc, sc, t, dist, v, tol, params, finest, excluded);
         iterations += r.iterations;
         r.iterations = iterations;
         t = r.target_from_source;
@@ -288,6 +334,7 @@ pub(crate) fn align_cellscan_prepared(
         params.fine_tolerance,
         params,
         true,
+        None,
     ))
 }
 

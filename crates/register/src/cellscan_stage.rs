@@ -24,6 +24,7 @@ pub(crate) fn stage(
     tolerance: f64,
     params: &CellscanParams,
     finest: bool,
+    excluded: Option<&[bool]>,
 ) -> RegistrationResult {
     let residual = if finest {
         params.fine_residual
@@ -40,6 +41,7 @@ pub(crate) fn stage(
             tolerance,
             params,
             finest,
+            excluded,
             crate::PointToPlane,
         )
     } else if residual == FineResidual::FrozenSymmetric {
@@ -52,6 +54,7 @@ pub(crate) fn stage(
             tolerance,
             params,
             finest,
+            excluded,
             crate::FrozenSymmetric::default(),
         )
     } else if residual == FineResidual::Gicp {
@@ -64,6 +67,7 @@ pub(crate) fn stage(
             tolerance,
             params,
             finest,
+            excluded,
             crate::Gicp::default(),
         )
     } else {
@@ -76,6 +80,7 @@ pub(crate) fn stage(
             tolerance,
             params,
             finest,
+            excluded,
             SymmetricPointToPlane,
         )
     }
@@ -90,12 +95,13 @@ fn stage_with<F: Factor>(
     tolerance: f64,
     params: &CellscanParams,
     finest: bool,
+    excluded: Option<&[bool]>,
     residual: F,
 ) -> RegistrationResult {
     let (kappa, c0) = match (finest, params.fine_kernel_kappa) {
         (true, None) => {
             return solve_stage(
-                target, source, init, max_dist_m, voxel_m, tolerance, params, residual,
+                target, source, init, max_dist_m, voxel_m, tolerance, params, residual, excluded,
             );
         }
         (true, Some(k)) => (k, max_dist_m),
@@ -108,7 +114,7 @@ fn stage_with<F: Factor>(
         floor_m: params.kernel_floor * voxel_m,
     };
     solve_stage(
-        target, source, init, max_dist_m, voxel_m, tolerance, params, factor,
+        target, source, init, max_dist_m, voxel_m, tolerance, params, factor, excluded,
     )
 }
 
@@ -122,6 +128,7 @@ fn solve_stage<F: Factor>(
     tolerance: f64,
     params: &CellscanParams,
     factor: F,
+    excluded: Option<&[bool]>,
 ) -> RegistrationResult {
     let clouds = Clouds::new(&target.cloud, &source.cloud);
     let correspondences = CorrespondenceParams {
@@ -135,6 +142,7 @@ fn solve_stage<F: Factor>(
         factor,
         correspondences,
     );
+    problem.excluded_targets = excluded;
     let l = crate::Problem::length_scale_m(&problem).max(voxel_m);
     let stop = DeltaCriteria {
         rotation_eps_rad: tolerance * voxel_m / l,
@@ -142,7 +150,11 @@ fn solve_stage<F: Factor>(
         relative_error_eps: 0.0,
         max_iterations: params.max_iterations,
     };
-    LevenbergMarquardt::default().solve(&mut problem, init, &stop)
+    let mut r = LevenbergMarquardt::default().solve(&mut problem, init, &stop);
+    // Source points matched to the target's border do overlap it: they count in the fitness.
+    let n = source.cloud.len().max(1) as f64;
+    r.fitness = f64::from(r.inliers + problem.dropped()) / n;
+    r
 }
 
 /// The attributes the finest level needs for `residual` (normals, plus covariances for GICP).

@@ -1,6 +1,6 @@
-//! cellscan ICP's finest-level denoising: every point moved along its normal onto the plane of its
-//! `k` nearest neighbours (`p ← p + n nᵀ (c − p)`, `c` their centroid), and the clouds' noise
-//! estimated from those moves.
+//! cellscan ICP's finest-level analysis: every point moved along its normal onto the plane of its
+//! `k` nearest neighbours (`p ← p + n nᵀ (c − p)`, `c` their centroid), the clouds' noise
+//! estimated from those moves, and where the cloud ends (`border.rs`).
 
 use crate::correspondence::quantile;
 use crate::{Error, Prepared};
@@ -18,6 +18,9 @@ pub struct Denoised {
     /// removes the same noise at any size), well above 1 when they are the surface's curvature
     /// (the fit's sag grows with the neighbourhood's area).
     pub growth: f64,
+    /// Each original point's one-sidedness (the module doc of `border.rs`): above about 0.3 on the
+    /// cloud's border, near 0 inside it.
+    pub one_sided: Vec<f32>,
 }
 
 impl Denoised {
@@ -27,11 +30,13 @@ impl Denoised {
     /// [`Error::Cloud`] when the filter or the index fails (no normals, an empty cloud).
     pub fn new(prepared: &Prepared, k: usize) -> Result<Self, Error> {
         let growth = sample_sigma(prepared, k) / sample_sigma(prepared, (k / 4).max(5)).max(1e-12);
+        let one_sided = crate::border::one_sidedness(prepared, k);
         let (prepared, noise_m) = along_normal(prepared, k)?;
         Ok(Self {
             prepared,
             noise_m,
             growth,
+            one_sided,
         })
     }
 }

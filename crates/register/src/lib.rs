@@ -14,6 +14,7 @@
 
 mod align;
 mod annealed;
+mod border;
 mod cellscan_icp;
 mod cellscan_stage;
 mod checker;

@@ -21,7 +21,11 @@ pub struct IcpProblem<'a, S, Q, F> {
     pub correspondences: CorrespondenceParams,
     /// Minimum number of pairs to take a step.
     pub min_correspondences: u32,
+    /// Target points that may not be matched (`true`: a pair ending there is dropped; cellscan ICP's
+    /// border points). Default `None`.
+    pub excluded_targets: Option<&'a [bool]>,
     pairs: Vec<Pair>,
+    dropped: u32,
     length_scale_m: f64,
 }
 
@@ -57,7 +61,9 @@ impl<'a, S: CorrespondenceSearch, Q: CorrespondenceSearch, F: Factor> IcpProblem
             factor,
             correspondences,
             min_correspondences: 6,
+            excluded_targets: None,
             pairs: Vec::new(),
+            dropped: 0,
             length_scale_m: var.sqrt(),
         }
     }
@@ -65,6 +71,11 @@ impl<'a, S: CorrespondenceSearch, Q: CorrespondenceSearch, F: Factor> IcpProblem
     /// The correspondences of the last linearisation.
     pub fn pairs(&self) -> &[Pair] {
         &self.pairs
+    }
+
+    /// The pairs the last linearisation found but dropped as [`IcpProblem::excluded_targets`].
+    pub fn dropped(&self) -> u32 {
+        self.dropped
     }
 }
 
@@ -80,6 +91,12 @@ impl<S: CorrespondenceSearch, Q: CorrespondenceSearch, F: Factor> Problem
             &self.correspondences,
             &est,
         );
+        if let Some(excluded) = self.excluded_targets {
+            let before = self.pairs.len();
+            self.pairs
+                .retain(|p| !excluded.get(p.target as usize).copied().unwrap_or(false));
+            self.dropped = (before - self.pairs.len()) as u32;
+        }
         self.factor.update(&self.clouds, &self.pairs, &est);
         let (clouds, factor) = (&self.clouds, &self.factor);
         reduce_ordered(&self.pairs, |pair| factor.linearize(clouds, pair, &est))

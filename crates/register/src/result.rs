@@ -15,7 +15,8 @@ pub struct RegistrationResult {
     pub iterations: u32,
     /// Correspondences used at the final pose (after the distance bound, mutual, normal and trimming filters).
     pub inliers: u32,
-    /// `inliers / source points` (the *source* cloud's size, that of the finest stage), in [0, 1].
+    /// `inliers / source points` (the *source* cloud's size, that of the finest stage), in [0, 1];
+    /// cellscan ICP also counts the source points it matched to the target's border and left out.
     pub fitness: f64,
     /// Root mean square distance between the inlier pairs at the final pose, metres.
     pub rmse_m: f64,

@@ -122,10 +122,12 @@ fn open3d_feature_pair_moved_by_a_known_transform() {
         let init =
             se3_exp(&Vec6::new(0.03, 0.02, -0.03, 0.03, -0.02, 0.02)) * moved_from_bin1.inverse();
         let r = align(&target, &source, init, &params).unwrap();
-        // Recovering the known motion: the result composed with it is the unmoved pair's answer...
+        // Recovering the known motion: the result composed with it is the unmoved pair's answer
+        // (moving the cloud moves it on the voxel grid: other voxel means, other border points; at
+        // the pair's 5 cm spacing cellscan ICP measured 0.87 mm without border rejection, 1.23 with)...
         let (rot, trans) = errors(&(r.target_from_source * moved_from_bin1), &reference);
         assert!(
-            rot < 0.05 && trans < 1.0,
+            rot < 0.05 && trans < 1.5,
             "{method:?}: {rot:.4} deg {trans:.3} mm from the unmoved answer"
         );
         // ...and that answer is the README's "identity to within 0.8° / 29 mm".
