@@ -16,8 +16,8 @@ use cellscan_cloud::Attributes;
 use cellscan_cloud::{Aabb, KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, Mat3, Mat6};
 use cellscan_register::{
-    AlignParams, FineResidual, Level, Method, Prepared, Pyramid, PyramidParams, align,
-    align_cellscan_pyramids, median_spacing_m,
+    AlignParams, CellscanParams, FineResidual, Level, Method, Prepared, Pyramid, PyramidParams,
+    align, align_cellscan_pyramids, median_spacing_m,
 };
 use rayon::prelude::*;
 
@@ -88,6 +88,9 @@ pub struct PairEdge {
     pub iterations: u32,
     /// The information matrix given to the pose graph (scaled; see the module doc).
     pub information: Mat6,
+    /// The registration's own information along its best-constrained translation, 1/m² (0 when it
+    /// failed): how much the pair says compared with the others.
+    pub strength: f64,
     /// What became of it.
     pub status: EdgeStatus,
 }
@@ -157,12 +160,12 @@ pub fn find_overlaps(
 }
 
 /// The information `h` scaled so that its best-constrained translation has standard deviation `sigma_m`.
-fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<Mat6> {
+fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<(Mat6, f64)> {
     let sym = (h + h.transpose()) * 0.5;
     let tt: Mat3 = sym.fixed_view::<3, 3>(3, 3).into_owned();
     let lmax = tt.symmetric_eigenvalues().max();
     (lmax.is_finite() && lmax > 0.0 && sym.iter().all(|x| x.is_finite()))
-        .then(|| sym / (lmax * sigma_m * sigma_m))
+        .then(|| (sym / (lmax * sigma_m * sigma_m), lmax))
 }
 
 /// Each view's cellscan ICP pyramid, built once for all its pairs (cellscan ICP only): one voxel
@@ -172,7 +175,7 @@ fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<Mat6> {
 /// A view that already has normals (every preprocessed view has them, facing its camera) is its own
 /// finest level when no voxel is given: at the median spacing a voxel grid would only average away
 /// some of its points and estimate the same normals again.
-fn pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> {
+pub(crate) fn view_pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> {
     let c = &params.align.cellscan;
     if params.align.method != Method::Cellscan {
         return None;
@@ -232,13 +235,17 @@ fn pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> 
 }
 
 /// cellscan ICP of one pair on the views' pyramids, skipping coarse levels too small in either.
+/// `near`: the start is already close (a refining pass), so the coarsest level is skipped too and
+/// the first level used is bounded at its own `dist_factor` voxels instead of the wide bound.
 fn align_on_pyramids(
     t: &Pyramid,
     s: &Pyramid,
     init: Iso3,
     params: &PairParams,
+    near: bool,
 ) -> Result<cellscan_register::RegistrationResult, cellscan_register::Error> {
-    let min = params.align.cellscan.min_level_points;
+    let c = &params.align.cellscan;
+    let min = c.min_level_points;
     let n = t.levels.len().min(s.levels.len());
     let mut skip = 0;
     while skip + 1 < n
@@ -246,13 +253,25 @@ fn align_on_pyramids(
     {
         skip += 1;
     }
+    let mut local = None;
+    if near && c.max_dist_m.is_none() {
+        if skip + 1 < n {
+            skip += 1;
+        }
+        let v = t.levels[skip].voxel_m.max(s.levels[skip].voxel_m);
+        local = (v > 0.0).then(|| CellscanParams {
+            max_dist_m: Some(c.dist_factor * v),
+            ..c.clone()
+        });
+    }
+    let c = local.as_ref().unwrap_or(c);
     if skip == 0 {
-        return align_cellscan_pyramids(t, s, init, &params.align.cellscan);
+        return align_cellscan_pyramids(t, s, init, c);
     }
     let trim = |p: &Pyramid| Pyramid {
         levels: p.levels[skip..].to_vec(),
     };
-    align_cellscan_pyramids(&trim(t), &trim(s), init, &params.align.cellscan)
+    align_cellscan_pyramids(&trim(t), &trim(s), init, c)
 }
 
 /// Registers each overlapping pair (clouds in their camera frames, with their starting poses);
@@ -264,7 +283,29 @@ pub fn register_pairs(
     params: &PairParams,
     progress: &dyn Progress,
 ) -> Vec<PairEdge> {
-    let pyramids = pyramids(clouds_in_camera, params);
+    let pyramids = view_pyramids(clouds_in_camera, params);
+    register_pairs_on(
+        clouds_in_camera,
+        pyramids.as_deref(),
+        start_world_from_camera,
+        overlaps,
+        params,
+        false,
+        progress,
+    )
+}
+
+/// [`register_pairs`] on pyramids built once ([`view_pyramids`]; `None`: each pair builds its own);
+/// `near`: the starts are close (see `align_on_pyramids`).
+pub(crate) fn register_pairs_on(
+    clouds_in_camera: &[PointCloud],
+    pyramids: Option<&[Pyramid]>,
+    start_world_from_camera: &[Iso3],
+    overlaps: &[(usize, usize, f64)],
+    params: &PairParams,
+    near: bool,
+    progress: &dyn Progress,
+) -> Vec<PairEdge> {
     overlaps
         .par_iter()
         .map(|&(i, j, overlap)| {
@@ -278,10 +319,11 @@ pub fn register_pairs(
                 rmse_m: f64::NAN,
                 iterations: 0,
                 information: Mat6::zeros(),
+                strength: 0.0,
                 status: EdgeStatus::Kept,
             };
-            let registered = match &pyramids {
-                Some(p) => align_on_pyramids(&p[i], &p[j], init, params),
+            let registered = match pyramids {
+                Some(p) => align_on_pyramids(&p[i], &p[j], init, params, near),
                 None => align(
                     &clouds_in_camera[i],
                     &clouds_in_camera[j],
@@ -296,7 +338,10 @@ pub fn register_pairs(
                     edge.rmse_m = r.rmse_m;
                     edge.iterations = r.iterations;
                     match scaled_information(&r.information, params.edge_sigma_m) {
-                        Some(info) => edge.information = info,
+                        Some((info, strength)) => {
+                            edge.information = info;
+                            edge.strength = strength;
+                        }
                         None => {
                             edge.status = EdgeStatus::Failed("no usable information matrix".into())
                         }

@@ -3,7 +3,9 @@
 
 use crate::edge_selection::select_edges;
 use crate::fusion::{FusionParams, fit_to_model, fuse};
-use crate::pairwise::{EdgeStatus, PairEdge, PairParams, find_overlaps, register_pairs};
+use crate::pairwise::{
+    EdgeStatus, PairEdge, PairParams, find_overlaps, register_pairs_on, view_pyramids,
+};
 use crate::{
     Edge, Error, NoProgress, PoseGraph, PoseGraphParams, PoseGraphResult, Prior, Progress, Stage,
     ViewSet, optimize, preprocess_view,
@@ -31,6 +33,9 @@ pub struct ReconParams {
     /// `(rotation rad, translation m)` (and those that failed or were pruned), from the graph's
     /// poses, then solve again; `None`: one pass. Default 0.2° and 1 mm.
     pub refine: Option<(f64, f64)>,
+    /// At most this many such passes (each re-registers only the pairs that still disagree, from a
+    /// new start). Default 3.
+    pub refine_passes: usize,
     /// Fail with [`Error::NotConnected`] when some views overlap no other. Default `false`: they stay
     /// at their starting pose and are reported as isolated.
     pub require_connected: bool,
@@ -47,6 +52,7 @@ impl Default for ReconParams {
             prior_sigma: Some((1f64.to_radians(), 0.005)),
             anchor: None,
             refine: Some((0.2f64.to_radians(), 0.001)),
+            refine_passes: 3,
             require_connected: false,
             fusion: FusionParams::default(),
         }
@@ -138,6 +144,10 @@ fn solve_graph(
     let usable: Vec<usize> = (0..edges.len())
         .filter(|&k| edges[k].status == EdgeStatus::Kept)
         .collect();
+    let mut strengths: Vec<f64> = usable.iter().map(|&k| edges[k].strength).collect();
+    strengths.sort_by(f64::total_cmp);
+    let median = strengths.get(strengths.len() / 2).copied().unwrap_or(0.0);
+    let relative = std::env::var("SCRATCH_REL").is_ok() && median > 0.0;
     let mut graph = PoseGraph {
         nodes: init.to_vec(),
         edges: usable
@@ -146,7 +156,11 @@ fn solve_graph(
                 i: edges[k].i,
                 j: edges[k].j,
                 i_from_j: edges[k].i_from_j,
-                information: edges[k].information,
+                information: if relative {
+                    edges[k].information * (edges[k].strength / median)
+                } else {
+                    edges[k].information
+                },
                 robust: true,
             })
             .collect(),
@@ -228,7 +242,16 @@ pub fn reconstruct_with_progress(
         .collect();
     let overlaps = select_edges(n, &find_overlaps(&in_world, &params.pairs), &params.pairs);
     progress.start(Stage::Pairwise, overlaps.len() as u64);
-    let mut edges = register_pairs(&clouds, &starts, &overlaps, &params.pairs, progress);
+    let pyramids = view_pyramids(&clouds, &params.pairs);
+    let mut edges = register_pairs_on(
+        &clouds,
+        pyramids.as_deref(),
+        &starts,
+        &overlaps,
+        &params.pairs,
+        false,
+        progress,
+    );
     let t2 = Instant::now();
     progress.start(Stage::Graph, 1);
     let mut result = solve_graph(&starts, &starts, &mut edges, params)?;
@@ -239,28 +262,54 @@ pub fn reconstruct_with_progress(
         // Pairs that the graph disagrees with (or that failed, or were pruned) are registered again
         // from the graph's poses: a pair that fell into a local minimum from a poor start gets a
         // second chance from a start a few tenths of a degree off, then the graph is solved again.
-        let redo: Vec<(usize, usize, f64)> = edges
+        // Again while the graph moves: once a wrong pair is registered anew, the graph it bent
+        // straightens, and the pairs it had dragged along disagree in turn. A pair is not redone from
+        // about the same start as its last registration (it would give the same answer).
+        let mut last_start: Vec<Iso3> = edges
             .iter()
-            .filter(|e| {
-                let g = result.nodes[e.i].inverse() * result.nodes[e.j];
-                let d = pose_difference(&e.i_from_j, &g);
-                e.status != EdgeStatus::Kept || d.rotation_rad > rot || d.translation_m > trans
-            })
-            .map(|e| (e.i, e.j, e.overlap))
+            .map(|e| starts[e.i].inverse() * starts[e.j])
             .collect();
-        if !redo.is_empty() {
-            progress.start(Stage::Pairwise, redo.len() as u64);
+        for _ in 0..params.refine_passes {
+            let redo: Vec<usize> = (0..edges.len())
+                .filter(|&k| {
+                    let e = &edges[k];
+                    let g = result.nodes[e.i].inverse() * result.nodes[e.j];
+                    let d = pose_difference(&e.i_from_j, &g);
+                    let moved = pose_difference(&last_start[k], &g);
+                    (e.status != EdgeStatus::Kept
+                        || d.rotation_rad > rot
+                        || d.translation_m > trans)
+                        && (moved.rotation_rad > 0.5 * rot || moved.translation_m > 0.5 * trans)
+                })
+                .collect();
+            if redo.is_empty() {
+                break;
+            }
+            let pairs: Vec<(usize, usize, f64)> = redo
+                .iter()
+                .map(|&k| (edges[k].i, edges[k].j, edges[k].overlap))
+                .collect();
+            progress.start(Stage::Pairwise, pairs.len() as u64);
             let t = Instant::now();
-            let again = register_pairs(&clouds, &result.nodes, &redo, &params.pairs, progress);
-            second_pass_s = t.elapsed().as_secs_f64();
+            let again = register_pairs_on(
+                &clouds,
+                pyramids.as_deref(),
+                &result.nodes,
+                &pairs,
+                &params.pairs,
+                true,
+                progress,
+            );
+            second_pass_s += t.elapsed().as_secs_f64();
             registrations += again.len();
             for e in &mut edges {
                 if e.status == EdgeStatus::Pruned {
                     e.status = EdgeStatus::Kept;
                 }
-                if let Some(new) = again.iter().find(|a| a.i == e.i && a.j == e.j) {
-                    *e = new.clone();
-                }
+            }
+            for (&k, new) in redo.iter().zip(again) {
+                last_start[k] = result.nodes[new.i].inverse() * result.nodes[new.j];
+                edges[k] = new;
             }
             progress.start(Stage::Graph, 1);
             result = solve_graph(&starts, &result.nodes, &mut edges, params)?;
