@@ -144,10 +144,6 @@ fn solve_graph(
     let usable: Vec<usize> = (0..edges.len())
         .filter(|&k| edges[k].status == EdgeStatus::Kept)
         .collect();
-    let mut strengths: Vec<f64> = usable.iter().map(|&k| edges[k].strength).collect();
-    strengths.sort_by(f64::total_cmp);
-    let median = strengths.get(strengths.len() / 2).copied().unwrap_or(0.0);
-    let relative = std::env::var("SCRATCH_REL").is_ok() && median > 0.0;
     let mut graph = PoseGraph {
         nodes: init.to_vec(),
         edges: usable
@@ -156,11 +152,7 @@ fn solve_graph(
                 i: edges[k].i,
                 j: edges[k].j,
                 i_from_j: edges[k].i_from_j,
-                information: if relative {
-                    edges[k].information * (edges[k].strength / median)
-                } else {
-                    edges[k].information
-                },
+                information: edges[k].information,
                 robust: true,
             })
             .collect(),
