@@ -29,6 +29,9 @@ pub struct HandEyeParams {
     /// A station whose normalized residual exceeds this is reported as an outlier; default 5.0
     /// (a 6-D standard normal's norm exceeds 4.75 with probability 0.1 %).
     pub outlier_score: f64,
+    /// One-sigma uncertainties of X (rotation degrees, translation millimetres) above which
+    /// [`Warning::WeakDirection`] names the worst-determined direction; default (0.2, 1.0).
+    pub weak_sigma: (f64, f64),
     /// Bootstrap resamples over stations for the uncertainty of X; 0 (default) skips it.
     pub bootstrap_samples: usize,
     /// Seed of the bootstrap.
@@ -42,6 +45,7 @@ impl Default for HandEyeParams {
             refine: Some(RefineParams::default()),
             degeneracy: DegeneracyParams::default(),
             outlier_score: 5.0,
+            weak_sigma: (0.2, 1.0),
             bootstrap_samples: 0,
             seed: 0,
         }
@@ -209,6 +213,12 @@ pub fn calibrate(
             });
         }
     }
+    if let Some(w) = refined
+        .as_ref()
+        .and_then(|r| weak_direction(r, params.weak_sigma))
+    {
+        warnings.push(w);
+    }
     let bootstrap = if params.bootstrap_samples > 0 {
         bootstrap(&chain, &x, method, params)
     } else {
@@ -231,6 +241,28 @@ pub fn calibrate(
         solver_spread,
         bootstrap,
         warnings,
+    })
+}
+
+/// [`Warning::WeakDirection`] when X's largest one-sigma rotation or translation (the principal axes of
+/// the refinement's covariance) exceeds `limit` (degrees, millimetres).
+fn weak_direction(refined: &Refined, limit: (f64, f64)) -> Option<Warning> {
+    let cov = refined.covariance?;
+    let principal = |m: cellscan_geom::Mat3| {
+        let e = m.symmetric_eigen();
+        let k = e.eigenvalues.imax();
+        let v = e.eigenvectors.column(k);
+        (e.eigenvalues[k].max(0.0).sqrt(), [v[0], v[1], v[2]])
+    };
+    let (rot, rot_axis) = principal(cov.fixed_view::<3, 3>(0, 0).into_owned());
+    // Right perturbation x exp(δ): the translation moves by R δ_v (left frame).
+    let r = refined.x.rotation.to_rotation_matrix().into_inner();
+    let (tra, tra_axis) = principal(r * cov.fixed_view::<3, 3>(3, 3) * r.transpose());
+    (rot.to_degrees() > limit.0 || tra * 1e3 > limit.1).then_some(Warning::WeakDirection {
+        rotation_deg: rot.to_degrees(),
+        rotation_axis: rot_axis,
+        translation_mm: tra * 1e3,
+        translation_axis: tra_axis,
     })
 }
 

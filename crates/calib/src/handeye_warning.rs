@@ -60,6 +60,18 @@ pub enum Warning {
         /// Largest translation difference, millimetres.
         translation_mm: f64,
     },
+    /// The data determine X poorly along one direction: its one-sigma uncertainty there (the
+    /// refinement's inverse Hessian) exceeds [`crate::HandEyeParams::weak_sigma`].
+    WeakDirection {
+        /// One sigma of X's rotation about its worst-determined axis, degrees.
+        rotation_deg: f64,
+        /// That axis (unit, in the camera frame).
+        rotation_axis: [f64; 3],
+        /// One sigma of X's translation along its worst-determined direction, millimetres.
+        translation_mm: f64,
+        /// That direction (unit, in X's left frame: flange for eye-in-hand, base for eye-to-hand).
+        translation_axis: [f64; 3],
+    },
     /// The refinement stopped at its iteration limit.
     RefinementNotConverged {
         /// Iterations run.
@@ -110,6 +122,18 @@ impl fmt::Display for Warning {
             } => write!(
                 f,
                 "the solvers disagree by up to {rotation_deg:.3} deg and {translation_mm:.2} mm"
+            ),
+            Warning::WeakDirection {
+                rotation_deg,
+                rotation_axis: r,
+                translation_mm,
+                translation_axis: t,
+            } => write!(
+                f,
+                "X is weakly determined: one sigma {rotation_deg:.3} deg about [{:.2}, {:.2}, {:.2}] \
+                 and {translation_mm:.2} mm along [{:.2}, {:.2}, {:.2}] (add stations that rotate \
+                 about other axes)",
+                r[0], r[1], r[2], t[0], t[1], t[2]
             ),
             Warning::RefinementNotConverged { iterations } => {
                 write!(

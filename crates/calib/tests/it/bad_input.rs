@@ -210,3 +210,55 @@ fn station_files_name_the_bad_place() {
     .unwrap_err();
     assert!(e.to_string().contains("unit"), "{e}");
 }
+
+#[test]
+fn a_weakly_determined_direction_is_warned_and_named() {
+    // Rotations within about 6 degrees of z, with the benchmark's noise on the target poses: X's
+    // translation along z is poorly determined.
+    let near_z: Vec<Quat> = (0..12)
+        .map(|i| {
+            let tilt = Vec3::new(0.1 * (i as f64).cos(), 0.1 * (i as f64).sin(), 1.0);
+            Quat::from_axis_angle(&Unit::new_normalize(tilt), 0.25 * i as f64 - 1.2)
+        })
+        .collect();
+    let mut rng = crate::synth::Rng::new(5);
+    let noisy: Vec<Station> = stations_with(&near_z)
+        .into_iter()
+        .map(|s| {
+            let r = Quat::from_scaled_axis(rng.normal3(BENCH_NOISE.rot_deg.to_radians()));
+            let t = rng.normal3(BENCH_NOISE.trans_m);
+            let c = s.camera_from_target;
+            Station {
+                camera_from_target: Iso3::from_parts(
+                    Translation3::from(c.translation.vector + t),
+                    r * c.rotation,
+                ),
+                ..s
+            }
+        })
+        .collect();
+    let r = calibrate(&noisy, Mount::EyeInHand, &HandEyeParams::default()).unwrap();
+    let weak = r.warnings.iter().find_map(|w| match w {
+        Warning::WeakDirection {
+            translation_mm,
+            translation_axis,
+            ..
+        } => Some((*translation_mm, *translation_axis)),
+        _ => None,
+    });
+    let Some((mm, axis)) = weak else {
+        panic!("{:?}", r.warnings)
+    };
+    println!("weak direction: {mm:.2} mm along {axis:?}");
+    assert!(mm > 1.0 && axis[2].abs() > 0.9, "{mm} {axis:?}");
+    // Well-spread rotations with the same noise: no warning.
+    let s = eye_in_hand(7, 15, BENCH_NOISE);
+    let r = calibrate(&s.stations, Mount::EyeInHand, &HandEyeParams::default()).unwrap();
+    assert!(
+        !r.warnings
+            .iter()
+            .any(|w| matches!(w, Warning::WeakDirection { .. })),
+        "{:?}",
+        r.warnings
+    );
+}
