@@ -106,6 +106,14 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
         "stations": station_rows,
         "warnings": warnings,
     });
+    if let Some(r) = &report.refined {
+        // The target-pose noise the refinement fitted (stations of weight 0 were rejected as outliers).
+        out["noise"] = json!({
+            "model": r.noise.model.name(),
+            "rotation_sigma_deg": r.rotation_sigma_rad.to_degrees(),
+            "translation_sigma_mm": r.translation_sigma_m * 1e3,
+        });
+    }
     if args.method == "all" {
         out["solutions"] = report
             .solutions
