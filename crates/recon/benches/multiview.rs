@@ -98,7 +98,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     // A voxel under the thinned spacing (~1.6 mm at 0.35 m): the views keep their 100k points.
     set.preprocess.voxel_m = Some(0.0008);
-    let params = ReconParams::default();
+    let mut params = ReconParams::default();
+    // The model at 2 mm, about the views' own spacing (the default would be the 0.8 mm above, which
+    // merges nothing and only makes a million-point model). Open3D's side does not fuse at all.
+    params.fusion.voxel_m = Some(0.002);
     let t = Instant::now();
     let result = reconstruct(&set, &params)?;
     let ours_s = t.elapsed().as_secs_f64();
@@ -153,7 +156,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .output()
     {
         Ok(out) if out.status.success() => {
-            let peer: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+            // Open3D may print its own warnings on stdout: the answer is the last JSON line.
+            let text = String::from_utf8_lossy(&out.stdout);
+            let line = text
+                .lines()
+                .rev()
+                .find(|l| l.starts_with('{'))
+                .unwrap_or("");
+            let peer: serde_json::Value = serde_json::from_str(line)?;
             let peer_s = peer["seconds"].as_f64().unwrap_or(f64::NAN);
             println!(
                 "open3d multiway: same views and {} pairs in {peer_s:.2} s; worst relative pose {:.3} deg / {:.2} mm",
