@@ -72,7 +72,16 @@ fn main() -> Res<()> {
         "threads {} reps {reps} voxel {voxel_f} / {voxel_c} m, corr {corr_f} / {corr_c} m",
         rayon::current_num_threads()
     );
-    let noise = |d: &Option<Denoised>| d.as_ref().map(|d| (d.noise_m * 1e3, d.growth));
+    let noise = |d: &Option<Denoised>| {
+        d.as_ref().map(|d| {
+            let border = d.one_sided.iter().filter(|&&x| x > 0.3).count();
+            (
+                d.noise_m * 1e3,
+                d.growth,
+                border as f64 / d.one_sided.len().max(1) as f64,
+            )
+        })
+    };
     println!(
         "| dataset | method | min ms | med ms | it | rot err deg | trans err mm | fitness | stop |"
     );
@@ -152,7 +161,7 @@ fn main() -> Res<()> {
         };
         let (tp, sp) = (pyramid(&tc, &tf2)?, pyramid(&sc, &sf2)?);
         eprintln!(
-            "{label}: finest noise (mm, growth) target {:?} source {:?}",
+            "{label}: finest noise (mm, growth, one-sided > 0.3) target {:?} source {:?}",
             noise(&tp.levels[1].denoised),
             noise(&sp.levels[1].denoised)
         );

@@ -251,16 +251,26 @@ fn denoised_finest<'a>(
     Ok((noisy(&tp) && noisy(&sp) && v > 0.0).then_some((tp, sp)))
 }
 
+/// At most this fraction of a target may be border for the border test to be used: beyond it the
+/// neighbourhoods are too large against the cloud (or too curved) to single out its edges (PCL's
+/// sparse bunny: 34 % of its 361 points; simulated depth views and the panel: 3-14 %).
+const MAX_BORDER_FRACTION: f64 = 0.25;
+
 /// The target's finest-level border points (one-sidedness above [`CellscanParams::border_ratio`]),
-/// from its [`Level::denoised`] analysis when the pyramid has one, else measured here.
+/// from its [`Level::denoised`] analysis when the pyramid has one, else measured here; `None` when
+/// off, or when more than [`MAX_BORDER_FRACTION`] of the points would be border.
 fn target_border(target: &Pyramid, params: &CellscanParams) -> Option<Vec<bool>> {
     let (r, t) = (params.border_ratio?, target.finest()?);
     let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
-    let mask = |x: &[f32]| x.iter().map(|&x| f64::from(x) > r).collect();
-    Some(match &t.denoised {
-        Some(d) => mask(&d.one_sided),
-        None => mask(&crate::border::one_sidedness(&t.prepared, k)),
-    })
+    let mask: Vec<bool> = match &t.denoised {
+        Some(d) => d.one_sided.iter().map(|&x| f64::from(x) > r).collect(),
+        None => crate::border::one_sidedness(&t.prepared, k)
+            .iter()
+            .map(|&x| f64::from(x) > r)
+            .collect(),
+    };
+    let border = mask.iter().filter(|&&b| b).count();
+    (border as f64 <= MAX_BORDER_FRACTION * mask.len() as f64).then_some(mask)
 }
 
 /// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`; `fine` replaces
