@@ -6,7 +6,7 @@
 //! camera is fixed. Judged by one reading-independent residual (the file's `T2_i` against the one the
 //! fit predicts), the readings fall in two classes: `T2_i = L · T1_i · R` (the documented reading, and
 //! its twin eye-in-hand with `T2` = `target_from_camera`, which the data cannot tell apart: only the
-//! names of L and R differ, R is the published matrix's place in both) fits to a 2.4 mm / 1.9° median;
+//! names of L and R differ, R is the published matrix's place in both) fits to a 2.6 mm / 2.0° median;
 //! every other (T1 or T1⁻¹, T2 or T2⁻¹, either mount) leaves 120-210 mm and about 20°. With the
 //! rotation blocks read transposed (column-major), every reading leaves ≥ 19 mm or ≥ 5° (checked off-line
 //! with OpenCV's five solvers and a robust fit); millimetres are out (a 0.6 m reach is metres).
