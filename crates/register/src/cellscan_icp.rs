@@ -104,9 +104,10 @@ impl Default for CellscanParams {
 
 impl CellscanParams {
     /// The low-noise finest stage of the measured table (`cellscan_icp.md`): normals from 40
-    /// neighbours, frozen source normals, least squares within the finest bound, and both clouds
-    /// denoised when both are noisy. Not the default yet: on the 8-view reconstruction test of
-    /// cellscan-recon (212 × 120 views) it is worse (worst pair 0.276° / 1.46 mm against 0.118° / 0.55 mm).
+    /// neighbours, frozen source normals, least squares within the finest bound, both clouds
+    /// denoised when both are noisy, no border test. It wins the panel pairs at seed 0 but is not the
+    /// default: on the 8-view reconstruction test of cellscan-recon (212 × 120 views) its worst
+    /// relative pose is 0.288° / 1.35 mm against the default's 0.099° / 0.52 mm.
     pub fn low_noise() -> Self {
         Self {
             fine_kernel_kappa: None,

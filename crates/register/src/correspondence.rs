@@ -72,6 +72,9 @@ impl Default for CorrespondenceParams {
     }
 }
 
+/// Source clouds smaller than this are associated without the thread pool.
+const SEQUENTIAL_BELOW: usize = 4096;
+
 /// Finds and filters the correspondences of every source point at `estimate`, in source order.
 ///
 /// `source_search` (an index over the source cloud, in the source frame) is used for the mutual check
@@ -89,36 +92,42 @@ pub fn associate<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     let check_normals =
         min_cos.is_some() && !clouds.source_normals.is_empty() && !clouds.target_normals.is_empty();
     let mutual = if params.mutual { source_search } else { None };
-    let mut pairs: Vec<Pair> = clouds
-        .source
-        .positions
-        .par_iter()
-        .enumerate()
-        .filter_map(|(i, p)| {
-            let q = estimate.target_from_source * p.cast::<f64>();
-            let (j, d2) = target_search.nearest_within(&q.cast::<f32>(), max_dist)?;
-            if let Some(index) = mutual {
-                let y: Point3 = clouds.target.positions[j as usize].cast::<f64>();
-                let back = (source_from_target * y).cast::<f32>();
-                let (k, _) = index.nearest_within(&back, max_dist)?;
-                if k as usize != i {
-                    return None;
-                }
+    let pair_of = |(i, p): (usize, &Point3f)| {
+        let q = estimate.target_from_source * p.cast::<f64>();
+        let (j, d2) = target_search.nearest_within(&q.cast::<f32>(), max_dist)?;
+        if let Some(index) = mutual {
+            let y: Point3 = clouds.target.positions[j as usize].cast::<f64>();
+            let back = (source_from_target * y).cast::<f32>();
+            let (k, _) = index.nearest_within(&back, max_dist)?;
+            if k as usize != i {
+                return None;
             }
-            if check_normals && let Some(min_cos) = min_cos {
-                let ns = estimate.rotation * clouds.source_normals[i].cast::<f64>();
-                let nt = clouds.target_normals[j as usize].cast::<f64>();
-                if ns.dot(&nt) < min_cos {
-                    return None;
-                }
+        }
+        if check_normals && let Some(min_cos) = min_cos {
+            let ns = estimate.rotation * clouds.source_normals[i].cast::<f64>();
+            let nt = clouds.target_normals[j as usize].cast::<f64>();
+            if ns.dot(&nt) < min_cos {
+                return None;
             }
-            Some(Pair {
-                source: i as u32,
-                target: j,
-                dist_sq: f64::from(d2),
-            })
+        }
+        Some(Pair {
+            source: i as u32,
+            target: j,
+            dist_sq: f64::from(d2),
         })
-        .collect();
+    };
+    let positions = &clouds.source.positions;
+    // Small clouds are searched on the calling thread: handing a few hundred queries to the pool
+    // costs more than the queries (the same pairs in the same order either way).
+    let mut pairs: Vec<Pair> = if positions.len() < SEQUENTIAL_BELOW {
+        positions.iter().enumerate().filter_map(pair_of).collect()
+    } else {
+        positions
+            .par_iter()
+            .enumerate()
+            .filter_map(pair_of)
+            .collect()
+    };
     if params.trim_quantile < 1.0 && !pairs.is_empty() {
         let threshold = quantile(
             pairs.iter().map(|p| p.dist_sq).collect(),

@@ -102,6 +102,16 @@ pub fn reduce_ordered<T: Sync>(
     items: &[T],
     f: impl Fn(&T) -> Option<LinearSystem> + Sync,
 ) -> LinearSystem {
+    if items.len() <= CHUNK {
+        // One chunk: the same sum without handing it to the thread pool (tiny clouds).
+        return items
+            .iter()
+            .filter_map(&f)
+            .fold(LinearSystem::default(), |mut a, s| {
+                a += s;
+                a
+            });
+    }
     let partial: Vec<LinearSystem> = items
         .par_chunks(CHUNK)
         .map(|chunk| {
@@ -119,6 +129,9 @@ pub fn reduce_ordered<T: Sync>(
 
 /// Sums the scalar `f(item)` in the same fixed order as [`reduce_ordered`]; `None` items are skipped.
 pub fn sum_ordered<T: Sync>(items: &[T], f: impl Fn(&T) -> Option<f64> + Sync) -> f64 {
+    if items.len() <= CHUNK {
+        return items.iter().filter_map(&f).sum::<f64>();
+    }
     let partial: Vec<f64> = items
         .par_chunks(CHUNK)
         .map(|chunk| chunk.iter().filter_map(&f).sum::<f64>())
