@@ -16,8 +16,8 @@ use cellscan_cloud::Attributes;
 use cellscan_cloud::{Aabb, KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, Mat3, Mat6};
 use cellscan_register::{
-    AlignParams, CellscanParams, FineResidual, Level, Method, Prepared, Pyramid, PyramidParams,
-    align, align_cellscan_pyramids, median_spacing_m,
+    AlignParams, CellscanParams, FineResidual, Method, Pyramid, PyramidParams, align,
+    align_cellscan_pyramids, median_spacing_m,
 };
 use rayon::prelude::*;
 
@@ -172,25 +172,22 @@ fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<(Mat6, f64)> {
 /// ladder for every view, from `cellscan.voxel_m` or the median of the views' median spacings.
 /// `None` (then each pair builds its own) for other methods or when a pyramid cannot be built.
 ///
-/// A view that already has normals (every preprocessed view has them, facing its camera) is its own
-/// finest level when no voxel is given: at the median spacing a voxel grid would only average away
-/// some of its points and estimate the same normals again.
+/// The finest level is voxel-averaged again at that spacing and its normals estimated anew, even
+/// for preprocessed views that have normals: using such a view as it is was measured worse (the
+/// peer benchmark's 4-view panel chain, `peer_multiway`: 0.17-0.25 deg / 1.0-1.4 mm worst view
+/// against 0.05-0.09 deg / 0.61 mm), for a saving of about 1 s of 30 on the `multiview` bench.
 pub(crate) fn view_pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> {
     let c = &params.align.cellscan;
     if params.align.method != Method::Cellscan {
         return None;
     }
-    let given = c.voxel_m.or(params.align.voxel_m);
-    let reuse = given.is_none() && clouds.iter().all(|cl| cl.normals.is_some());
-    let finest: Vec<Option<Prepared>> = clouds
-        .par_iter()
-        .map(|cl| Prepared::new(cl.clone()).ok())
-        .collect();
-    let v = given.unwrap_or_else(|| {
+    let v = c.voxel_m.or(params.align.voxel_m).unwrap_or_else(|| {
         let mut spacing: Vec<f64> = clouds
-            .iter()
-            .zip(&finest)
-            .filter_map(|(cl, p)| median_spacing_m(cl, &p.as_ref()?.index))
+            .par_iter()
+            .filter_map(|cl| {
+                let tree = KdTree::build(&cl.positions).ok()?;
+                median_spacing_m(cl, &tree)
+            })
             .collect();
         spacing.sort_by(f64::total_cmp);
         spacing.get(spacing.len() / 2).copied().unwrap_or(0.0)
@@ -198,40 +195,20 @@ pub(crate) fn view_pyramids(clouds: &[PointCloud], params: &PairParams) -> Optio
     if !(v.is_finite() && v > 0.0) {
         return None;
     }
-    let voxels = c.voxels_m(v);
-    let needs = Attributes {
-        normals: true,
-        covariances: c.fine_residual == FineResidual::Gicp,
-        ..Attributes::default()
+    let p = PyramidParams {
+        voxels_m: c.voxels_m(v),
+        needs: Attributes {
+            normals: true,
+            covariances: c.fine_residual == FineResidual::Gicp,
+            ..Attributes::default()
+        },
+        prepare: c.prepare,
     };
-    let reuse =
-        reuse && !needs.covariances && c.prepare.finest_knn.is_none() && !c.prepare.denoise_finest;
     clouds
         .par_iter()
-        .zip(finest)
-        .map(|(cl, fine)| {
-            if !reuse || voxels.len() < 2 {
-                let p = PyramidParams {
-                    voxels_m: voxels.clone(),
-                    needs,
-                    prepare: c.prepare,
-                };
-                return Pyramid::build(cl, &p).ok();
-            }
-            let p = PyramidParams {
-                voxels_m: voxels[..voxels.len() - 1].to_vec(),
-                needs,
-                prepare: c.prepare,
-            };
-            let mut pyramid = Pyramid::build(cl, &p).ok()?;
-            pyramid.levels.push(Level {
-                voxel_m: v,
-                prepared: fine?,
-                denoised: None,
-            });
-            Some(pyramid)
-        })
-        .collect()
+        .map(|cl| Pyramid::build(cl, &p))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()
 }
 
 /// cellscan ICP of one pair on the views' pyramids, skipping coarse levels too small in either.
