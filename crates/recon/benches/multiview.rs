@@ -5,10 +5,14 @@
 //! cargo bench -p cellscan-recon --bench multiview   # needs /work/venv-peers (Open3D) for the peer row
 //! ```
 //!
-//! Measured (2026-12-13, same run, load average falling 10 -> 1.4): cellscan 93.5 s (pairwise 83.8 s,
-//! 45 pairs + second pass; pyramids built once per view), worst relative pose 0.086° / 0.41 mm from
-//! 2.08° / 18.5 mm; Open3D multiway 111.6 s, 3.81° / 10.8 mm: Open3D / cellscan time 1.19x. The issue's
-//! 10 s is not met (before the per-view pyramids: 240 s vs Open3D 222 s at load 15, 0.92x).
+//! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
+//!
+//! Measured (2026-12-13 23:23, same run, load average 6.0-6.2 from other work): cellscan 46.3 s
+//! (preprocessing 5.1 s, pairwise 38.0 s: 26 pairs, each view's 4 best plus a spanning forest, no
+//! refining pass needed; fusion 3.2 s), worst relative pose 0.186° / 0.93 mm from 2.08° / 18.5 mm;
+//! Open3D multiway on the same 26 pairs 78.7 s, 1.21° / 4.30 mm: Open3D / cellscan time 1.70x. The
+//! issue's 10 s is not met. Before (all 45 pairs, finest stage to 1e-3 voxel, one refining pass):
+//! cellscan 93.5 s, 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 
 use cellscan_cloud::PointCloud;
 use cellscan_geom::{Iso3, Vec3, pose_difference};
