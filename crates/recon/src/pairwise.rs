@@ -36,7 +36,9 @@ pub struct PairParams {
     /// Points sampled per view to measure overlaps. Default 2000.
     pub overlap_samples: usize,
     /// [`select_edges`] keeps each view's this many best-overlapping pairs (and what keeps the views
-    /// connected); `None` keeps every overlapping pair. Default `Some(4)`.
+    /// connected); `None` keeps every overlapping pair. Default `Some(8)`: the pairs are noise-limited,
+    /// so every pair kept makes the graph more accurate (10-view bench: 0.19° / 0.93 mm with 4, 0.13° /
+    /// 0.68 mm with 6, 0.11° / 0.52 mm with 8 or all), while the cap keeps big sets from growing as n².
     pub max_neighbours: Option<usize>,
     /// The registration (cellscan ICP by default).
     pub align: AlignParams,
@@ -50,7 +52,7 @@ impl Default for PairParams {
             min_fitness: 0.3,
             edge_sigma_m: 0.0002,
             overlap_samples: 2000,
-            max_neighbours: Some(4),
+            max_neighbours: Some(8),
             align: AlignParams::default(),
         }
     }
