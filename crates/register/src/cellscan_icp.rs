@@ -1,7 +1,7 @@
 //! cellscan ICP, the default method; its equations and the measured comparison are in the docs of
 //! [`CellscanParams`] (`cellscan_icp.md`).
 
-use crate::cellscan_stage::{fine_needs, stage};
+use crate::cellscan_stage::{Stage, fine_needs};
 use crate::clouds::{NORMALS, Needs};
 use crate::correspondence::quantile;
 use crate::multi_scale::{Level, PrepareParams, Prepared, Pyramid, PyramidParams};
@@ -305,7 +305,18 @@ fn run_schedule(
             _ => (&tl.prepared, &sl.prepared),
         };
         let excluded = fine.excluded.filter(|_| finest);
-        let mut r = stage(tc, sc, t, dist, v, tol, params, finest, excluded);
+        let mut r = Stage {
+            target: tc,
+            source: sc,
+            init: t,
+            max_dist_m: dist,
+            voxel_m: v,
+            tolerance: tol,
+            params,
+            finest,
+            excluded,
+        }
+        .run();
         iterations += r.iterations;
         r.iterations = iterations;
         t = r.target_from_source;
@@ -336,17 +347,18 @@ pub(crate) fn align_cellscan_prepared(
     let v = params
         .voxel_m
         .unwrap_or(max_dist_m / params.dist_factor.max(1.0));
-    Ok(stage(
+    Ok(Stage {
         target,
         source,
         init,
         max_dist_m,
-        v,
-        params.fine_tolerance,
+        voxel_m: v,
+        tolerance: params.fine_tolerance,
         params,
-        true,
-        None,
-    ))
+        finest: true,
+        excluded: None,
+    }
+    .run())
 }
 
 /// The RMS distance of a cloud's points from their centroid, metres.
