@@ -77,38 +77,11 @@ fn camodocal_pairs_read_and_bad_input_is_exit_code_2() {
     assert!(json["result"]["flange_from_target"]["matrix"].is_array());
 }
 
-/// An eye-in-hand cell for `--scans`: the door panel on a table with a block, 8 low-resolution
-/// views, the robot's poses exact (its error would go straight into X).
-const SCAN_SCENE: &str = r#"
-name = "handeye_scans"
-[[objects]]
-name = "door"
-role = "part"
-shape = { kind = "panel", cell_m = 0.004 }
-position_m = [0.40, 0.0, 0.09]
-rpy_deg = [0.0, 0.0, 90.0]
-[[objects]]
-name = "table_top"
-shape = { kind = "box", size_m = [0.8, 1.0, 0.04] }
-position_m = [0.15, -0.5, -0.04]
-[[objects]]
-name = "block"
-shape = { kind = "box", size_m = [0.08, 0.08, 0.08] }
-position_m = [0.36, -0.14, 0.0]
-[arm]
-mount = "eye_in_hand"
-camera = { position_m = [0.0, -0.06, 0.05], rpy_deg = [0.0, 0.0, 90.0] }
-error = { rotation_deg = 0.0, translation_mm = 0.0 }
-[camera]
-width = 212
-height = 120
-[views]
-kind = "hemisphere"
-count = 8
-radius_m = 0.35
-min_elevation_deg = 50.0
-max_elevation_deg = 80.0
-"#;
+/// An eye-in-hand cell for `--scans`: 8 views, the robot's poses exact (its error would go
+/// straight into X).
+fn scan_scene() -> String {
+    crate::util::door_on_table_scene("handeye_scans", 8, (0.0, 0.0))
+}
 
 fn path_str(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
@@ -118,11 +91,11 @@ fn pose_json(a_from_b: &Iso3) -> serde_json::Value {
     serde_json::from_str(&cellscan_geom::format_pose_json(a_from_b, None)).unwrap()
 }
 
-/// Simulates [`SCAN_SCENE`] into `dir/sim`; returns its view set (as JSON) and the true
+/// Simulates [`scan_scene`] into `dir/sim`; returns its view set (as JSON) and the true
 /// `flange_from_camera`.
 fn simulated_views(dir: &std::path::Path) -> (serde_json::Value, Iso3) {
     let scene = dir.join("scene.toml");
-    std::fs::write(&scene, SCAN_SCENE).unwrap();
+    std::fs::write(&scene, scan_scene()).unwrap();
     let sim = dir.join("sim");
     let out = cellscan(&[
         "simulate",

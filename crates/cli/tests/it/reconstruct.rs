@@ -5,37 +5,10 @@ use cellscan_geom::{Iso3, pose_difference};
 use serde_json::{Value, json};
 use std::path::Path;
 
-/// A small eye-in-hand cell: the door panel on a table, 4 low-resolution views, no laser scans.
-const SCENE: &str = r#"
-name = "small_door"
-[[objects]]
-name = "door"
-role = "part"
-shape = { kind = "panel", cell_m = 0.004 }
-position_m = [0.40, 0.0, 0.09]
-rpy_deg = [0.0, 0.0, 90.0]
-[[objects]]
-name = "table_top"
-shape = { kind = "box", size_m = [0.8, 1.0, 0.04] }
-position_m = [0.15, -0.5, -0.04]
-[[objects]]
-name = "block"
-shape = { kind = "box", size_m = [0.08, 0.08, 0.08] }
-position_m = [0.36, -0.14, 0.0]
-[arm]
-mount = "eye_in_hand"
-camera = { position_m = [0.0, -0.06, 0.05], rpy_deg = [0.0, 0.0, 90.0] }
-error = { rotation_deg = 0.3, translation_mm = 2.0 }
-[camera]
-width = 212
-height = 120
-[views]
-kind = "hemisphere"
-count = 4
-radius_m = 0.35
-min_elevation_deg = 50.0
-max_elevation_deg = 80.0
-"#;
+/// A small eye-in-hand cell: 4 views, the robot 0.3° / 2 mm off.
+fn small_door_scene() -> String {
+    crate::util::door_on_table_scene("small_door", 4, (0.3, 2.0))
+}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -44,7 +17,7 @@ fn s(p: &Path) -> &str {
 /// Simulates the scene into `dir/sim` and returns the view set's path.
 fn simulate(dir: &Path) -> std::path::PathBuf {
     let scene = dir.join("scene.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    std::fs::write(&scene, small_door_scene()).unwrap();
     let sim = dir.join("sim");
     let out = cellscan(&["simulate", s(&scene), "-o", s(&sim), "--seed", "3"]);
     assert!(out.status.success(), "{}", stderr(&out));
