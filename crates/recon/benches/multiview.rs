@@ -7,10 +7,10 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-13 23:38, same run, idle machine, load average 1.9): cellscan 25.4 s
-//! (preprocessing 1.7 s, pairwise 22.7 s: 44 pairs, each view's 8 best plus a spanning forest, 4
+//! Measured (2026-12-14 00:00, same run, idle machine, load average 1.8): cellscan 22.9 s
+//! (preprocessing 1.7 s, pairwise 20.1 s: 44 pairs, each view's 8 best plus a spanning forest, 4
 //! re-registrations; fusion 1.1 s), worst relative pose 0.109° / 0.52 mm from 2.08° / 18.5 mm;
-//! Open3D multiway on the same 44 pairs 40.6 s, 3.71° / 10.1 mm: Open3D / cellscan time 1.60x. The
+//! Open3D multiway on the same 44 pairs 39.9 s, 3.71° / 10.1 mm: Open3D / cellscan time 1.74x. The
 //! issue's 10 s is not met (each view's 4 best pairs: 15.0 s, 0.19° / 0.93 mm). Before (all 45 pairs, finest stage to 1e-3 voxel, one refining pass):
 //! cellscan 93.5 s, 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 

@@ -146,16 +146,8 @@ fn main() -> Res<()> {
         let pyramid = |c: &Prepared, f: &Prepared| -> Res<Pyramid> {
             Ok(Pyramid {
                 levels: vec![
-                    Level {
-                        voxel_m: voxel_c,
-                        prepared: c.clone(),
-                        denoised: None,
-                    },
-                    Level {
-                        voxel_m: voxel_f,
-                        prepared: f.clone(),
-                        denoised: Some(Denoised::new(f, fine_knn)?),
-                    },
+                    Level::new(voxel_c, c.clone(), None),
+                    Level::new(voxel_f, f.clone(), Some(Denoised::new(f, fine_knn)?)),
                 ],
             })
         };

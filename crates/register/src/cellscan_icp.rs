@@ -258,18 +258,16 @@ fn denoised_finest<'a>(
 const MAX_BORDER_FRACTION: f64 = 0.25;
 
 /// The target's finest-level border points (one-sidedness above [`CellscanParams::border_ratio`]),
-/// from its [`Level::denoised`] analysis when the pyramid has one, else measured here; `None` when
+/// from its [`Level::denoised`] analysis when the pyramid has one, else measured once per level; `None` when
 /// off, or when more than [`MAX_BORDER_FRACTION`] of the points would be border.
 fn target_border(target: &Pyramid, params: &CellscanParams) -> Option<Vec<bool>> {
     let (r, t) = (params.border_ratio?, target.finest()?);
     let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
-    let mask: Vec<bool> = match &t.denoised {
-        Some(d) => d.one_sided.iter().map(|&x| f64::from(x) > r).collect(),
-        None => crate::border::one_sidedness(&t.prepared, k)
-            .iter()
-            .map(|&x| f64::from(x) > r)
-            .collect(),
-    };
+    let mask: Vec<bool> = t
+        .one_sidedness(k)
+        .iter()
+        .map(|&x| f64::from(x) > r)
+        .collect();
     let border = mask.iter().filter(|&&b| b).count();
     (border as f64 <= MAX_BORDER_FRACTION * mask.len() as f64).then_some(mask)
 }

@@ -8,6 +8,7 @@ use cellscan_filter::{
     VoxelAnchor, VoxelDownsampleParams, estimate_covariances, estimate_normals, voxel_downsample,
 };
 use cellscan_geom::Point3;
+use std::sync::OnceLock;
 
 /// How missing normals and covariances are estimated when a method needs them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,6 +102,38 @@ pub struct Level {
     /// The same points projected onto their local planes, with the noise that removed (built on the
     /// finest level with [`PrepareParams::denoise_finest`]; cellscan ICP builds it itself otherwise).
     pub denoised: Option<Denoised>,
+    /// Each point's one-sidedness for a neighbourhood size, measured on first use: a pyramid built
+    /// once per view is the target of many pairs (multi-view reconstruction), and the border test
+    /// of cellscan ICP's finest stage would otherwise redo the k-nearest search for each of them.
+    one_sided: OnceLock<(usize, Vec<f32>)>,
+}
+
+impl Level {
+    /// A level of `prepared` downsampled with `voxel_m` (0: as it is), with its denoised analysis.
+    pub fn new(voxel_m: f64, prepared: Prepared, denoised: Option<Denoised>) -> Self {
+        Self {
+            voxel_m,
+            prepared,
+            denoised,
+            one_sided: OnceLock::new(),
+        }
+    }
+
+    /// The one-sidedness of every point over its `k` nearest neighbours (see `border.rs`), from the
+    /// denoised analysis when there is one, else measured once and kept for this `k`.
+    pub(crate) fn one_sidedness(&self, k: usize) -> std::borrow::Cow<'_, [f32]> {
+        if let Some(d) = &self.denoised {
+            return std::borrow::Cow::Borrowed(&d.one_sided);
+        }
+        let (kept_k, ratios) = self
+            .one_sided
+            .get_or_init(|| (k, crate::border::one_sidedness(&self.prepared, k)));
+        if *kept_k == k {
+            std::borrow::Cow::Borrowed(ratios)
+        } else {
+            std::borrow::Cow::Owned(crate::border::one_sidedness(&self.prepared, k))
+        }
+    }
 }
 
 /// How to build a [`Pyramid`].
@@ -164,11 +197,7 @@ impl Pyramid {
             } else {
                 None
             };
-            levels.push(Level {
-                voxel_m,
-                prepared,
-                denoised,
-            });
+            levels.push(Level::new(voxel_m, prepared, denoised));
         }
         Ok(Self { levels })
     }
