@@ -8,12 +8,13 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// The view-set file could not be read (missing, over the text-file cap, not UTF-8).
-    #[error("cannot read the view set")]
+    #[error("{cause}")]
     Read {
         /// The view-set file.
         file: PathBuf,
-        /// The reader's error (it names the file).
-        source: cellscan_io::Error,
+        /// The reader's error: it names the file and says what is wrong (kept out of the error
+        /// chain so that the message is printed once).
+        cause: cellscan_io::Error,
     },
     /// The view-set file does not parse (JSON or TOML syntax, an unknown or mistyped field).
     #[error("{}: {message}", file.display())]

@@ -123,17 +123,14 @@ impl Ctx<'_> {
     }
 
     fn pose(&self, v: &Value, field: &str) -> Result<Iso3, Error> {
-        let (text, place) = match v {
-            Value::String(rel) => {
-                let path = self.path(rel);
-                let text = cellscan_io::read_text_file(&path)
-                    .map_err(|e| self.err(field, e.to_string()))?;
-                (text, format!(" ({})", path.display()))
+        let pose = match v {
+            Value::String(rel) => cellscan_io::read_pose_file(&self.path(rel))
+                .map_err(|e| self.err(field, e.to_string()))?,
+            Value::Object(_) => {
+                parse_pose(&v.to_string()).map_err(|e| self.err(field, e.to_string()))?
             }
-            Value::Object(_) => (v.to_string(), String::new()),
             _ => return Err(self.err(field, "expected a pose object or the path of a pose file")),
         };
-        let pose = parse_pose(&text).map_err(|e| self.err(field, format!("{e}{place}")))?;
         Ok(pose.in_metres(self.unit))
     }
 }
@@ -146,9 +143,9 @@ impl ViewSet {
     /// path, e.g. `views[2].base_from_flange`, and what is wrong with it). View data files are read later,
     /// by [`ViewSet::load_view`]; their existence is checked here.
     pub fn load(file: &Path) -> Result<Self, Error> {
-        let text = cellscan_io::read_text_file(file).map_err(|source| Error::Read {
+        let text = cellscan_io::read_text_file(file).map_err(|cause| Error::Read {
             file: file.to_path_buf(),
-            source,
+            cause,
         })?;
         let toml = file
             .extension()
