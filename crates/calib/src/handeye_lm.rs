@@ -34,11 +34,9 @@ pub(crate) fn normalized_norms(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise)
 }
 
 pub(crate) fn cost(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise, weights: &[f64]) -> f64 {
-    residuals(chain, x, y, noise)
-        .iter()
-        .zip(weights)
-        .map(|(r, w)| w * r.norm_squared())
-        .sum()
+    weighted_cost(chain, x, y, noise, &|i, _| {
+        weights.get(i).copied().unwrap_or(0.0)
+    })
 }
 
 /// `Σ w(i, |r_i|) |r_i|²`: the (IRLS) cost an LM step must lower.
