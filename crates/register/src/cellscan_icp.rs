@@ -62,6 +62,9 @@ pub struct CellscanParams {
     /// one-sidedness ([`Denoised::one_sided`], step 3a of `cellscan_icp.md`) above this. Default
     /// `Some(0.3)`; `None` keeps them ([`CellscanParams::low_noise`]).
     pub border_ratio: Option<f64>,
+    /// Anderson acceleration of every stage over this many past steps (step 5a of `cellscan_icp.md`);
+    /// 0: none. Default 5.
+    pub anderson_depth: usize,
 }
 
 /// The residual of cellscan ICP's finest level (the coarse levels always use symmetric point-to-plane).
@@ -98,6 +101,7 @@ impl Default for CellscanParams {
             prepare: PrepareParams::default(),
             fine_residual: FineResidual::Symmetric,
             border_ratio: Some(0.3),
+            anderson_depth: 5,
         }
     }
 }

@@ -84,7 +84,11 @@ impl Stage<'_> {
             relative_error_eps: 0.0,
             max_iterations: self.params.max_iterations,
         };
-        let mut r = LevenbergMarquardt::default().solve(&mut problem, self.init, &stop);
+        let mut r = LevenbergMarquardt {
+            anderson_depth: self.params.anderson_depth,
+            ..LevenbergMarquardt::default()
+        }
+        .solve(&mut problem, self.init, &stop);
         // Source points matched to the target's border do overlap it: they count in the fitness.
         let n = self.source.cloud.len().max(1) as f64;
         r.fitness = f64::from(r.inliers + problem.dropped()) / n;

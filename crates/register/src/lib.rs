@@ -13,6 +13,7 @@
 //! `T ← T · exp(δ)`, `δ = [ω; v]`; lengths are metres.
 
 mod align;
+mod anderson;
 mod annealed;
 mod border;
 mod cellscan_icp;

@@ -1,10 +1,11 @@
 //! Gauss-Newton and Levenberg-Marquardt on SE(3), with the right perturbation
 //! `target_from_source ← target_from_source · exp(δ)` (see [`Factor`](crate::Factor)).
 
+use crate::anderson::Anderson;
 use crate::{
     Convergence, Degeneracy, IterationStats, LinearSystem, RegistrationResult, StopReason,
 };
-use cellscan_geom::{Iso3, Mat6, Vec6, se3_exp};
+use cellscan_geom::{Iso3, Mat6, Vec6, se3_exp, se3_log};
 
 /// What a solver iterates on: re-associate and linearise at a pose, or evaluate the objective with
 /// the current correspondences (the inner loop of Levenberg-Marquardt).
@@ -51,6 +52,8 @@ pub struct LevenbergMarquardt {
     pub init_lambda: f64,
     /// Tries per iteration before the step is given up (the run then counts as converged). Default 10.
     pub max_inner: u32,
+    /// Anderson acceleration over this many past steps ([`crate::anderson`]); 0 (the default): none.
+    pub anderson_depth: usize,
 }
 
 impl Default for LevenbergMarquardt {
@@ -58,6 +61,7 @@ impl Default for LevenbergMarquardt {
         Self {
             init_lambda: 1e-4,
             max_inner: 10,
+            anderson_depth: 0,
         }
     }
 }
@@ -135,19 +139,29 @@ fn clamp_step(delta: Vec6, (max_rot, max_trans): (f64, f64)) -> Vec6 {
     }
 }
 
+/// How many past poses the cycle test compares with.
+const CYCLE_WINDOW: usize = 8;
+
 /// Runs the common loop; `step` returns the accepted update (zero when none improves) or `None`.
+/// With `anderson_depth > 0` the pose moves to the Anderson-accelerated point instead of the plain
+/// update (the stop test still reads the plain step: it is the fixed-point residual).
 fn iterate<P: Problem>(
     problem: &mut P,
     init: Iso3,
     stop: &impl Convergence,
+    anderson_depth: usize,
     mut step: impl FnMut(&mut P, &Iso3, &LinearSystem) -> Option<Vec6>,
 ) -> RegistrationResult {
+    let mut anderson =
+        (anderson_depth > 0).then(|| Anderson::new(anderson_depth, init, problem.length_scale_m()));
     let mut run = Run {
         t: init,
         iterations: 0,
         last: LinearSystem::default(),
         previous_error: None,
     };
+    // The last poses of plain steps and their objectives, to detect a cycle.
+    let mut visited: Vec<(Iso3, f64)> = Vec::with_capacity(CYCLE_WINDOW);
     for it in 1..=stop.max_iterations().max(1) {
         run.iterations = it;
         let sys = problem.linearize(&run.t);
@@ -155,12 +169,62 @@ fn iterate<P: Problem>(
         if sys.inliers < problem.min_correspondences() {
             return run.finish(problem, StopReason::TooFewCorrespondences);
         }
+        if anderson.as_ref().is_none_or(Anderson::is_over) {
+            // Back within tolerance of a pose already visited: the plain iteration is cycling among
+            // a few sets of correspondences (each step moves some matches, the next moves them
+            // back), so it ends at the best pose of the cycle.
+            let returned = |t: &Iso3| {
+                let (rotation_step_rad, translation_step_m) =
+                    step_size(&se3_log(&(t.inverse() * run.t)));
+                let apart = IterationStats {
+                    iteration: 0,
+                    rotation_step_rad,
+                    translation_step_m,
+                    error: sys.error,
+                    previous_error: None,
+                };
+                stop.check(&apart) == Some(StopReason::Converged)
+            };
+            if let Some(k) = visited.iter().position(|(t, _)| returned(t)) {
+                let best = visited[k..]
+                    .iter()
+                    .copied()
+                    .chain(std::iter::once((run.t, sys.error)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map_or(run.t, |(t, _)| t);
+                if best != run.t {
+                    run.t = best;
+                    run.last = problem.linearize(&best);
+                }
+                return run.finish(problem, StopReason::Converged);
+            }
+            if visited.len() == CYCLE_WINDOW {
+                visited.remove(0);
+            }
+            visited.push((run.t, sys.error));
+        }
         let Some(delta) = step(problem, &run.t, &sys) else {
             return run.finish(problem, StopReason::Diverged);
         };
-        let delta = clamp_step(delta, problem.max_step());
-        run.t *= se3_exp(&delta);
-        run.t.rotation.renormalize();
+        let raw = delta;
+        let delta = clamp_step(raw, problem.max_step());
+        let mut plain = run.t * se3_exp(&delta);
+        plain.rotation.renormalize();
+        run.t = match anderson.as_mut() {
+            // A step cut to the trust region is not a step of the converging map: start afresh.
+            Some(a) if delta != raw => {
+                a.restart();
+                plain
+            }
+            Some(a) => {
+                let mut next = a.next(&run.t, &plain);
+                let moved = clamp_step(se3_log(&(run.t.inverse() * next)), problem.max_step());
+                next = run.t * se3_exp(&moved);
+                next.rotation.renormalize();
+                next
+            }
+            None => plain,
+        };
         let (rotation_step_rad, translation_step_m) = step_size(&delta);
         let stats = IterationStats {
             iteration: it,
@@ -184,7 +248,7 @@ impl Solver for GaussNewton {
         init: Iso3,
         stop: &impl Convergence,
     ) -> RegistrationResult {
-        iterate(problem, init, stop, |_, _, sys| {
+        iterate(problem, init, stop, 0, |_, _, sys| {
             damped_step(&sys.h, &sys.b, 0.0)
         })
     }
@@ -198,20 +262,27 @@ impl Solver for LevenbergMarquardt {
         stop: &impl Convergence,
     ) -> RegistrationResult {
         let mut lambda = self.init_lambda;
-        iterate(problem, init, stop, |problem, t, sys| {
-            for _ in 0..self.max_inner.max(1) {
-                let delta = clamp_step(damped_step(&sys.h, &sys.b, lambda)?, problem.max_step());
-                let candidate = t * se3_exp(&delta);
-                let e = problem.error(&candidate);
-                if e.is_finite() && e <= sys.error {
-                    lambda = (lambda / 10.0).max(1e-12);
-                    return Some(delta);
+        iterate(
+            problem,
+            init,
+            stop,
+            self.anderson_depth,
+            |problem, t, sys| {
+                for _ in 0..self.max_inner.max(1) {
+                    let delta =
+                        clamp_step(damped_step(&sys.h, &sys.b, lambda)?, problem.max_step());
+                    let candidate = t * se3_exp(&delta);
+                    let e = problem.error(&candidate);
+                    if e.is_finite() && e <= sys.error {
+                        lambda = (lambda / 10.0).max(1e-12);
+                        return Some(delta);
+                    }
+                    lambda *= 10.0;
                 }
-                lambda *= 10.0;
-            }
-            // No damped step lowers the objective: we are at a (local) minimum.
-            Some(Vec6::zeros())
-        })
+                // No damped step lowers the objective: we are at a (local) minimum.
+                Some(Vec6::zeros())
+            },
+        )
     }
 }
 
@@ -292,5 +363,60 @@ mod tests {
         // Starting at the answer converges at once (small_gicp#75).
         let r = GaussNewton.solve(&mut problem(&truth), truth, &stop);
         assert_eq!((r.stop, r.iterations), (StopReason::Converged, 1));
+    }
+
+    /// A discrete "association" that flips between three matches as the pose moves: the plain
+    /// iteration cycles 0 → 3 → 1 → 0 mm along x and never takes a small step.
+    struct Cycling {
+        goal: f64,
+    }
+
+    impl Problem for Cycling {
+        fn linearize(&mut self, t: &Iso3) -> LinearSystem {
+            let x = t.translation.x;
+            self.goal = if x < 0.5e-3 {
+                3e-3
+            } else if x > 2e-3 {
+                1e-3
+            } else {
+                0.0
+            };
+            let mut sys = LinearSystem::default();
+            sys.h = Mat6::identity();
+            sys.b = Vec6::new(0.0, 0.0, 0.0, x - self.goal, 0.0, 0.0);
+            sys.error = self.error(t);
+            sys.inliers = 10;
+            sys
+        }
+        fn error(&self, t: &Iso3) -> f64 {
+            // Lowest at the pose that matched 1 mm: the cycle's best.
+            0.5 * (t.translation.x - self.goal).powi(2) + (t.translation.x - 1e-3).abs()
+        }
+        fn source_len(&self) -> usize {
+            10
+        }
+        fn rmse_m(&self) -> f64 {
+            0.0
+        }
+        fn min_correspondences(&self) -> u32 {
+            3
+        }
+        fn length_scale_m(&self) -> f64 {
+            1.0
+        }
+    }
+
+    #[test]
+    fn a_cycling_iteration_stops_at_the_best_pose_of_its_cycle() {
+        let stop = DeltaCriteria::default();
+        let r = GaussNewton.solve(&mut Cycling { goal: 0.0 }, Iso3::identity(), &stop);
+        assert_eq!(r.stop, StopReason::Converged);
+        assert!(r.iterations <= 5, "{} iterations", r.iterations);
+        // Poses visited: 0, 3, 1 mm, then 0 again; the best objective is at 1 mm.
+        assert!(
+            (r.target_from_source.translation.x - 1e-3).abs() < 1e-8,
+            "{:?}",
+            r.target_from_source
+        );
     }
 }
