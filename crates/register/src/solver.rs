@@ -381,12 +381,12 @@ mod tests {
             } else {
                 0.0
             };
-            let mut sys = LinearSystem::default();
-            sys.h = Mat6::identity();
-            sys.b = Vec6::new(0.0, 0.0, 0.0, x - self.goal, 0.0, 0.0);
-            sys.error = self.error(t);
-            sys.inliers = 10;
-            sys
+            LinearSystem {
+                h: Mat6::identity(),
+                b: Vec6::new(0.0, 0.0, 0.0, x - self.goal, 0.0, 0.0),
+                error: self.error(t),
+                inliers: 10,
+            }
         }
         fn error(&self, t: &Iso3) -> f64 {
             // Lowest at the pose that matched 1 mm: the cycle's best.
