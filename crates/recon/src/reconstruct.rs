@@ -60,13 +60,18 @@ impl Default for ReconParams {
 }
 
 /// The pairwise stage of [`ReconParams::default`]: [`PairParams::default`] with cellscan ICP's finest
-/// stage stopping at steps of 1e-2 voxel instead of 1e-3. A depth camera's noise (about 1 mm at
-/// 0.35 m for a D435) leaves a pair's ICP minimum uncertain by tens of micrometres at least, so
-/// the last tenths of the finest stage's iterations only walk about inside that uncertainty
-/// (measured on the `multiview` bench's pairs: the same errors to the truth, 1.5x faster).
+/// stage stopping at steps of 1e-2 voxel instead of 1e-3, and its coarse stages at 5e-2 instead of
+/// 1e-2. A depth camera's noise (about 1 mm at 0.35 m for a D435) leaves a pair's ICP minimum
+/// uncertain by tens of micrometres at least, so the last tenths of the finest stage's iterations
+/// only walk about inside that uncertainty (measured on the `multiview` bench's pairs: the same
+/// errors to the truth, 1.5x faster); a coarse stage only has to land well inside the next stage's
+/// bound (3 of its voxels), and 5e-2 of a coarse voxel is 1/20 of that (bench: 1845 -> 1464
+/// iterations, worst pose 0.100° / 0.50 mm -> 0.102° / 0.50 mm; 8-view seeds 11-14 within their
+/// noise, mean worst rotation 0.170° -> 0.162°).
 fn recon_pairs() -> PairParams {
     let mut p = PairParams::default();
     p.align.cellscan.fine_tolerance = 1e-2;
+    p.align.cellscan.coarse_tolerance = 5e-2;
     p
 }
 
