@@ -1,7 +1,8 @@
 //! A flat, implicit kd-tree over `f32` points: the general-purpose [`SpatialIndex`].
 //!
-//! Layout: the points are reordered once into leaf buckets of 16 to 32 points (`entries`, 16 bytes each:
-//! position and original index). The tree above them is complete, split at the median of the widest
+//! Layout: the points are reordered once into leaf buckets of 16 to 32 points, stored as separate
+//! x, y, z and original-index arrays so that a leaf's distances are computed four or eight at a time
+//! (the loop vectorises; the scan of a leaf is most of a query's cost). The tree above them is complete, split at the median of the widest
 //! axis (`select_nth_unstable_by`), so a node's point range is implied by its position and only the
 //! split value and axis are stored (8 bytes a node, in pre-order: a subtree is contiguous, which lets
 //! the build hand disjoint halves to rayon). Searches descend the near side first and visit the far side
@@ -11,7 +12,9 @@
 //! Why our own tree and not kiddo 6 (`ImmutableKdTree`, `nearest_one`): measured side by side by
 //! `benches/spatial_index.rs` (1M points on a wavy height field, 1M single-threaded nearest queries,
 //! 2 shared cores, 2026-12-13), time ours / kiddo, median of 5 interleaved rounds, two runs:
-//! build 0.90 / 0.94, scan-order queries 0.88 / 0.82, random-order queries 0.55 / 0.56. It also gives
+//! build 0.90 / 0.94, scan-order queries 0.88 / 0.82, random-order queries 0.55 / 0.56; with the
+//! per-axis leaf arrays (2026-12-14, load 2.7, three runs) scan order 0.66 / 0.69 / 0.67 (0.77 before,
+//! same run), random order 0.57 / 0.64 / 0.62 (0.67). It also gives
 //! the trait's exact semantics (inclusive bound, ties by index, a bound that prunes) without
 //! post-processing.
 
@@ -47,7 +50,10 @@ struct Node {
 #[derive(Debug, Clone)]
 pub struct KdTree {
     nodes: Vec<Node>,
-    entries: Vec<Entry>,
+    /// The points' coordinates in leaf order, one array per axis.
+    coords: [Vec<f32>; 3],
+    /// The points' indices in the slice given to [`KdTree::build`], in leaf order.
+    ids: Vec<u32>,
     /// Levels of inner nodes; `0` means a single leaf.
     height: u32,
     /// Number of points given at build (including the non-finite ones).
@@ -81,9 +87,11 @@ impl KdTree {
         }
         let mut nodes = vec![Node::default(); (1usize << height) - 1];
         build_subtree(&mut entries, &mut nodes, height);
+        let coords = [0, 1, 2].map(|a| entries.iter().map(|e| e.p[a]).collect());
         Ok(Self {
             nodes,
-            entries,
+            coords,
+            ids: entries.iter().map(|e| e.index).collect(),
             height,
             len: points.len(),
         })
@@ -105,10 +113,20 @@ impl KdTree {
         c: &mut C,
     ) {
         if h == 0 {
-            for e in &self.entries[lo..hi] {
-                let d = dist_sq(q, &e.p);
-                if d <= c.worst() {
-                    c.offer(d, e.index);
+            let [xs, ys, zs] = &self.coords;
+            let mut d = [0.0f32; LEAF_MAX];
+            let n = hi - lo;
+            for (((d, x), y), z) in d[..n]
+                .iter_mut()
+                .zip(&xs[lo..hi])
+                .zip(&ys[lo..hi])
+                .zip(&zs[lo..hi])
+            {
+                *d = dist_sq(q, &[*x, *y, *z]);
+            }
+            for (d, &index) in d[..n].iter().zip(&self.ids[lo..hi]) {
+                if *d <= c.worst() {
+                    c.offer(*d, index);
                 }
             }
             return;
@@ -184,9 +202,9 @@ impl Search for KdTree {
     /// Runs a search from the root, unless the query or the bound rules every point out.
     fn run<C: Collector>(&self, query: &Point3f, c: &mut C) {
         let q = [query.x, query.y, query.z];
-        if is_finite(&q) && !self.entries.is_empty() {
+        if is_finite(&q) && !self.ids.is_empty() {
             let mut offs = [0.0f32; 3];
-            self.search(&q, 0, self.height, 0, self.entries.len(), &mut offs, c);
+            self.search(&q, 0, self.height, 0, self.ids.len(), &mut offs, c);
         }
     }
 }
