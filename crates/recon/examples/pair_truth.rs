@@ -1,0 +1,627 @@
+//! Pairs of simulated door-cell views registered from their TRUE relative pose, as
+//! `cellscan reconstruct` registers them (its preprocessing, its pyramids, its cellscan ICP settings):
+//! per pair the error to the truth against what the result's own information says it should be.
+//!
+//! ```sh
+//! cargo run --release -p cellscan-recon --example pair_truth -- [SEED] [options]
+//! ```
+//!
+//! The views are the `multiview` bench's (10 views of the door cell on a 0.35 m hemisphere, thinned
+//! to 100k points, preprocessed at 0.8 mm), or with `--small` the 8-view test's (212 x 120 pixels,
+//! preprocessed at 3 mm). Options switch one thing at a time:
+//! `--clean-source` (the source views without noise), `--no-noise` (no view noise), `--no-quant`,
+//! `--no-dropout`, `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
+//! `--fine-only` (only the finest stage, bounded at its 3 voxels), `--tol X` (finest step tolerance,
+//! voxels), `--iters N`, `--knn K` (finest normals), `--no-border`, `--no-kernel`,
+//! `--residual sym|frozen|plane|gicp`, `--voxel M`, `--denoise`, `--offset DEG` (start off the
+//! truth by DEG about a fixed axis, and DEG x 2 mm).
+//!
+//! Columns: rotation and translation error to the truth; `sig` the inverse-information standard
+//! deviations of the result (`σ_r² H⁻¹`, `σ_r` the finest residual's RMS), worst direction; `chi`
+//! the error's length in those sigmas (`√(δᵀ H δ) / σ_r`); iterations; time.
+
+use cellscan_cloud::KdTree;
+use cellscan_cloud::{Attributes, PointCloud, SpatialIndex};
+use cellscan_geom::se3_exp;
+use cellscan_geom::{Iso3, Mat6, Vec3, Vec6, pose_difference, se3_log};
+use cellscan_recon::{PairParams, Preprocess, ReconParams, find_overlaps, preprocess_view};
+use cellscan_register::{
+    CellscanParams, Clouds, CorrespondenceParams, Denoised, FineResidual, IcpProblem, PointToPlane,
+    Prepared, Problem, Pyramid, PyramidParams, align_cellscan_pyramids, median_spacing_m,
+};
+use cellscan_sim::{DepthNoise, PoseNoise, ViewPlan, builtin, simulate_views};
+use rayon::prelude::*;
+use std::time::Instant;
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// Command-line switches.
+struct Opts {
+    seed: u64,
+    small: bool,
+    clean_source: bool,
+    true_normals: bool,
+    probe: bool,
+    recon: bool,
+    project_target: bool,
+    noise: DepthNoise,
+    pairs: usize,
+    fine_only: bool,
+    offset_deg: f64,
+    params: CellscanParams,
+}
+
+fn opts() -> Res<Opts> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut o = Opts {
+        seed: 1,
+        small: false,
+        clean_source: false,
+        true_normals: false,
+        probe: false,
+        recon: false,
+        project_target: false,
+        noise: DepthNoise::default(),
+        pairs: 10,
+        fine_only: false,
+        offset_deg: 0.0,
+        params: ReconParams::default().pairs.align.cellscan,
+    };
+    let mut it = args.iter();
+    let value = |it: &mut std::slice::Iter<'_, String>, name: &str| -> Res<f64> {
+        Ok(it.next().ok_or(format!("{name} needs a value"))?.parse()?)
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--small" => o.small = true,
+            "--clean-source" => o.clean_source = true,
+            "--true-normals" => o.true_normals = true,
+            "--probe" => o.probe = true,
+            "--recon" => o.recon = true,
+            "--project-target" => o.project_target = true,
+            "--no-noise" => o.noise.rms_per_m = 0.0,
+            "--no-quant" => o.noise.depth_unit_m = 0.0,
+            "--no-dropout" => {
+                o.noise.dropout = 0.0;
+                o.noise.edge_jump = 0.0;
+                o.noise.grazing_limit_deg = 90.0;
+            }
+            "--pairs" => o.pairs = value(&mut it, a)? as usize,
+            "--fine-only" => o.fine_only = true,
+            "--tol" => o.params.fine_tolerance = value(&mut it, a)?,
+            "--iters" => o.params.max_iterations = value(&mut it, a)? as u32,
+            "--knn" => o.params.prepare.finest_knn = Some(value(&mut it, a)? as usize),
+            "--no-border" => o.params.border_ratio = None,
+            "--no-kernel" => o.params.fine_kernel_kappa = None,
+            "--voxel" => o.params.voxel_m = Some(value(&mut it, a)?),
+            "--offset" => o.offset_deg = value(&mut it, a)?,
+            "--denoise" => {
+                o.params.denoise_min_noise = Some(0.1);
+                o.params.prepare.denoise_finest = true;
+            }
+            "--residual" => {
+                o.params.fine_residual = match it.next().map(String::as_str) {
+                    Some("sym") => FineResidual::Symmetric,
+                    Some("frozen") => FineResidual::FrozenSymmetric,
+                    Some("plane") => FineResidual::PointToPlane,
+                    Some("gicp") => FineResidual::Gicp,
+                    other => return Err(format!("--residual {other:?}").into()),
+                }
+            }
+            s => match s.parse() {
+                Ok(seed) => o.seed = seed,
+                Err(_) => return Err(format!("unknown argument {s}").into()),
+            },
+        }
+    }
+    Ok(o)
+}
+
+/// The views in their camera frames (preprocessed as `reconstruct` does) and their true poses.
+fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
+    let mut sim = builtin("door_cell")?;
+    sim.arm.error = PoseNoise::default();
+    sim.camera.noise = noise;
+    if o.small {
+        sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
+    }
+    sim.plan = ViewPlan::Hemisphere {
+        count: if o.small { 8 } else { 10 },
+        radius_m: 0.35,
+        min_elevation_deg: 50.0,
+        max_elevation_deg: 80.0,
+        target_m: None,
+    };
+    let simulated = simulate_views(&sim, o.seed)?;
+    let truth = simulated
+        .views
+        .iter()
+        .map(|v| v.world_from_camera)
+        .collect();
+    let mut pre = Preprocess::default();
+    if !o.small {
+        pre.voxel_m = Some(0.0008);
+    }
+    let clouds = simulated
+        .views
+        .par_iter()
+        .map(|v| {
+            let c = &v.cloud_in_camera;
+            let c = if o.small {
+                c.clone()
+            } else {
+                let n = c.len().min(100_000);
+                PointCloud::from_positions((0..n).map(|i| c.positions[i * c.len() / n]).collect())
+            };
+            preprocess_view(&c, &pre, Some(0.003), "view").map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((clouds, truth))
+}
+
+/// The pyramids `cellscan reconstruct` builds (the views' median spacing as the finest voxel).
+fn pyramids(clouds: &[PointCloud], c: &CellscanParams) -> Res<(Vec<Pyramid>, f64)> {
+    let v = match c.voxel_m {
+        Some(v) => v,
+        None => {
+            let mut s: Vec<f64> = clouds
+                .iter()
+                .filter_map(|cl| {
+                    let tree = cellscan_cloud::KdTree::build(&cl.positions).ok()?;
+                    median_spacing_m(cl, &tree)
+                })
+                .collect();
+            s.sort_by(f64::total_cmp);
+            s[s.len() / 2]
+        }
+    };
+    let p = PyramidParams {
+        voxels_m: c.voxels_m(v),
+        needs: Attributes {
+            normals: true,
+            covariances: c.fine_residual == FineResidual::Gicp,
+            ..Attributes::default()
+        },
+        prepare: c.prepare,
+    };
+    let built = clouds
+        .par_iter()
+        .map(|cl| Pyramid::build(cl, &p))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((built, v))
+}
+
+/// Every finest-level point of `noisy` takes the normal of its nearest point in `clean` (the same
+/// view without noise): the true surface's normal at the noisy points.
+fn true_normals(noisy: &mut Pyramid, clean: &Pyramid) {
+    let (Some(n), Some(c)) = (noisy.levels.last_mut(), clean.levels.last()) else {
+        return;
+    };
+    let cn = c.prepared.cloud.normals.as_deref().unwrap_or(&[]);
+    let normals: Vec<_> = n
+        .prepared
+        .cloud
+        .positions
+        .iter()
+        .map(|p| {
+            let hit = c.prepared.index.nearest_within(p, f32::INFINITY);
+            hit.map_or(cellscan_geom::Vec3f::z(), |h| cn[h.index as usize])
+        })
+        .collect();
+    let old = n.prepared.cloud.normals.as_deref().unwrap_or(&[]);
+    let tilt: f64 = normals
+        .iter()
+        .zip(old)
+        .map(|(a, b)| f64::from(a.dot(b).abs().min(1.0)).acos().to_degrees())
+        .sum::<f64>()
+        / old.len().max(1) as f64;
+    eprintln!("true normals: mean tilt of the estimated ones {tilt:.2} deg");
+    *n = cellscan_register::Level::new(
+        n.voxel_m,
+        cellscan_register::Prepared {
+            cloud: PointCloud {
+                normals: Some(normals),
+                ..n.prepared.cloud.clone()
+            },
+            index: n.prepared.index.clone(),
+        },
+        None,
+    );
+}
+
+/// `1 − δᵀ(b(+δ) − b(−δ)) / (2 δᵀ H δ)` for point-to-plane at `pose` with re-association, along
+/// the stiffest and the weakest direction of `H` (rotations scaled by the source radius), each moved
+/// by 0.3 mm: 0 when the matches stay put, towards 1 when they follow the source (the restoring
+/// force of the re-associated objective is that fraction weaker than its Gauss-Newton model).
+fn stickiness(t: &Prepared, s: &Prepared, pose: &Iso3, d: f64) -> (f64, f64) {
+    let clouds = Clouds::new(&t.cloud, &s.cloud);
+    let params = CorrespondenceParams {
+        max_dist_m: d,
+        ..CorrespondenceParams::default()
+    };
+    let mut problem = IcpProblem::new(clouds, &t.index, None::<&KdTree>, PointToPlane, params);
+    let l = problem.length_scale_m();
+    let sys = problem.linearize(pose);
+    let scale = Vec6::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0, 1.0, 1.0);
+    let hs = Mat6::from_fn(|a, b| sys.h[(a, b)] * scale[a] * scale[b]);
+    let eig = hs.symmetric_eigen();
+    let mut order: Vec<usize> = (0..6).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let mut along = |k: usize| {
+        let dir = eig
+            .eigenvectors
+            .column(k)
+            .into_owned()
+            .component_mul(&scale)
+            * 3e-4;
+        let plus = problem.linearize(&(pose * se3_exp(&dir))).b;
+        let minus = problem.linearize(&(pose * se3_exp(&-dir))).b;
+        1.0 - dir.dot(&(plus - minus)) / (2.0 * dir.dot(&(sys.h * dir)))
+    };
+    (along(order[5]), along(order[0]))
+}
+
+/// The effective stiffness `K = ∂b/∂δ` of point-to-plane at `pose` with re-association (central
+/// differences of ±0.3 mm along each eigen-direction of `H`), symmetrised, and `H`.
+fn stiffness(t: &Prepared, s: &Prepared, pose: &Iso3, d: f64) -> (Mat6, Mat6) {
+    let clouds = Clouds::new(&t.cloud, &s.cloud);
+    let params = CorrespondenceParams {
+        max_dist_m: d,
+        ..CorrespondenceParams::default()
+    };
+    let mut problem = IcpProblem::new(clouds, &t.index, None::<&KdTree>, PointToPlane, params);
+    let l = problem.length_scale_m();
+    let sys = problem.linearize(pose);
+    let scale = Vec6::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0, 1.0, 1.0);
+    let hs = Mat6::from_fn(|a, b| sys.h[(a, b)] * scale[a] * scale[b]);
+    let eig = hs.symmetric_eigen();
+    let (mut dirs, mut db) = (Mat6::zeros(), Mat6::zeros());
+    for k in 0..6 {
+        let dir = eig
+            .eigenvectors
+            .column(k)
+            .into_owned()
+            .component_mul(&scale)
+            * 3e-4;
+        let plus = problem.linearize(&(pose * se3_exp(&dir))).b;
+        let minus = problem.linearize(&(pose * se3_exp(&-dir))).b;
+        dirs.set_column(k, &dir);
+        db.set_column(k, &((plus - minus) * 0.5));
+    }
+    let k = db * dirs.try_inverse().unwrap_or_else(Mat6::zeros);
+    ((k + k.transpose()) * 0.5, sys.h)
+}
+
+/// RMS of the point-to-plane residual (target normals) of the finest level at `t`, within `d`.
+fn residual_rms(t: &Pyramid, s: &Pyramid, pose: &Iso3, d: f64) -> f64 {
+    let (tl, sl) = (&t.levels[t.levels.len() - 1], &s.levels[s.levels.len() - 1]);
+    let normals = tl.prepared.cloud.normals.as_deref().unwrap_or(&[]);
+    let (mut sum, mut n) = (0.0, 0usize);
+    for p in &sl.prepared.cloud.positions {
+        let q = pose * p.cast::<f64>();
+        if let Some(hit) = tl.prepared.index.nearest_within(&q.cast(), d as f32) {
+            let y = tl.prepared.cloud.positions[hit.index as usize].cast::<f64>();
+            let r = normals[hit.index as usize].cast::<f64>().dot(&(q - y));
+            sum += r * r;
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
+}
+
+/// SplitMix64 with Box-Muller normals (the generator of the recon tests, for the same starts).
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Self {
+        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+    fn unit(&mut self) -> Vec3 {
+        Vec3::new(self.normal(), self.normal(), self.normal()).normalize()
+    }
+}
+
+/// The worst relative pose (deg, mm) of `poses` against `truth`.
+fn worst(poses: &[Iso3], truth: &[Iso3]) -> (f64, f64) {
+    let mut w = (0.0f64, 0.0f64);
+    for i in 0..poses.len() {
+        for j in i + 1..poses.len() {
+            let d = pose_difference(
+                &(poses[i].inverse() * poses[j]),
+                &(truth[i].inverse() * truth[j]),
+            );
+            w = (
+                w.0.max(d.rotation_rad.to_degrees()),
+                w.1.max(d.translation_m * 1e3),
+            );
+        }
+    }
+    w
+}
+
+/// The whole reconstruction with these cellscan ICP settings: the 8-view accuracy test's set-up
+/// (212 x 120 views, starts up to 3 deg / 10 mm off, noise seed `SEED`), or with the bench's views
+/// (`--recon` without `--small`: 10 views of 100k points, starts 2 deg / 5 mm off).
+fn recon(o: &Opts) -> Res<()> {
+    let mut sim = builtin("door_cell")?;
+    sim.arm.error = PoseNoise::default();
+    sim.camera.noise = o.noise;
+    if o.small {
+        sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
+    }
+    sim.plan = ViewPlan::Hemisphere {
+        count: if o.small { 8 } else { 10 },
+        radius_m: 0.35,
+        min_elevation_deg: 50.0,
+        max_elevation_deg: 80.0,
+        target_m: None,
+    };
+    let simulated = simulate_views(&sim, o.seed)?;
+    let truth: Vec<Iso3> = simulated
+        .views
+        .iter()
+        .map(|v| v.world_from_camera)
+        .collect();
+    let mut rng = Rng::new(5);
+    let starts: Vec<Iso3> = truth
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            if o.small {
+                let (r, d) = (3.0 * rng.uniform().sqrt(), 0.01 * rng.uniform().sqrt());
+                let (axis, along) = (rng.unit(), rng.unit());
+                t * Iso3::new(along * d, axis * r.to_radians())
+            } else {
+                let a = (k as f64) * 2.4;
+                let dir = Vec3::new(a.cos(), a.sin(), 0.5).normalize();
+                t * Iso3::new(
+                    dir.cross(&Vec3::z()).normalize() * 0.005,
+                    dir * 2f64.to_radians(),
+                )
+            }
+        })
+        .collect();
+    let views = simulated
+        .views
+        .iter()
+        .zip(&starts)
+        .enumerate()
+        .map(|(k, (v, s))| {
+            let c = &v.cloud_in_camera;
+            let c = if o.small {
+                c.clone()
+            } else {
+                PointCloud::from_positions(
+                    (0..100_000)
+                        .map(|i| c.positions[i * c.len() / 100_000])
+                        .collect(),
+                )
+            };
+            (format!("v{k}"), c, *s)
+        })
+        .collect();
+    let mut set = cellscan_recon::ViewSet::from_clouds(views);
+    let mut params = ReconParams::default();
+    if !o.small {
+        set.preprocess.voxel_m = Some(0.0008);
+        params.fusion.voxel_m = Some(0.002);
+    }
+    params.pairs.align.cellscan = o.params.clone();
+    let t = Instant::now();
+    let result = cellscan_recon::reconstruct(&set, &params)?;
+    let poses: Vec<Iso3> = result.views.iter().map(|v| v.world_from_camera).collect();
+    let w = worst(&poses, &truth);
+    if std::env::var_os("PAIR_TRUTH_EDGES").is_some() {
+        for e in &result.edges {
+            let gt = truth[e.i].inverse() * truth[e.j];
+            let d = pose_difference(&e.i_from_j, &gt);
+            let g = pose_difference(&(poses[e.i].inverse() * poses[e.j]), &gt);
+            println!(
+                "edge {}-{} {:?} fit {:.2} edge err {:.4} deg {:.3} mm | graph {:.4} deg {:.3} mm",
+                e.i,
+                e.j,
+                e.status,
+                e.fitness,
+                d.rotation_rad.to_degrees(),
+                d.translation_m * 1e3,
+                g.rotation_rad.to_degrees(),
+                g.translation_m * 1e3
+            );
+        }
+    }
+    println!(
+        "recon seed {}: worst relative pose {:.4} deg / {:.3} mm, {:.1} s (pairwise {:.1} s, {} registrations)",
+        o.seed,
+        w.0,
+        w.1,
+        t.elapsed().as_secs_f64(),
+        result.timing.pairwise_s,
+        result.timing.registrations
+    );
+    Ok(())
+}
+
+fn main() -> Res<()> {
+    let o = opts()?;
+    if o.recon {
+        return recon(&o);
+    }
+    let (clouds, truth) = views(&o, o.noise)?;
+    let clean = if o.clean_source || o.true_normals {
+        Some(views(&o, DepthNoise::none())?.0)
+    } else {
+        None
+    };
+    let c = &o.params;
+    let (mut pyr, v) = pyramids(&clouds, c)?;
+    let clean_pyr = match &clean {
+        Some(cl) => Some(pyramids(cl, c)?.0),
+        None => None,
+    };
+    if let (true, Some(cp)) = (o.true_normals, &clean_pyr) {
+        for (p, q) in pyr.iter_mut().zip(cp) {
+            true_normals(p, q);
+        }
+    }
+    let clean_pyr = clean_pyr.filter(|_| o.clean_source);
+    // Each view as a target with its finest level projected onto its local planes.
+    let projected: Vec<Pyramid> = pyr
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            if o.project_target
+                && let Some(l) = p.levels.last_mut()
+            {
+                let k = c.prepare.finest_knn.unwrap_or(c.prepare.knn);
+                if let Ok(d) = Denoised::new(&l.prepared, k) {
+                    *l = cellscan_register::Level::new(l.voxel_m, d.prepared, None);
+                }
+            }
+            p
+        })
+        .collect();
+    let in_world: Vec<PointCloud> = clouds
+        .iter()
+        .zip(&truth)
+        .map(|(c, t)| c.transformed(t))
+        .collect();
+    let mut overlaps = find_overlaps(&in_world, &PairParams::default());
+    overlaps.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let step = (overlaps.len() / o.pairs.max(1)).max(1);
+    let chosen: Vec<_> = overlaps
+        .iter()
+        .step_by(step)
+        .take(o.pairs)
+        .copied()
+        .collect();
+    println!(
+        "seed {} {} views, finest voxel {:.2} mm, {} points/view (finest level ~{}), {} of {} pairs",
+        o.seed,
+        clouds.len(),
+        v * 1e3,
+        clouds[0].len(),
+        pyr[0].levels.last().map_or(0, |l| l.prepared.cloud.len()),
+        chosen.len(),
+        overlaps.len()
+    );
+    println!("pair   ovl   rot°     mm    sig_rot° sig_mm  chi    it   ms");
+    let (mut sr, mut st, mut sms) = (0.0, 0.0, 0.0);
+    let mut rots = Vec::new();
+    let off = Iso3::new(
+        Vec3::new(1.0, -0.5, 0.3).normalize() * 2e-3 * o.offset_deg,
+        Vec3::new(0.3, 1.0, -0.4).normalize() * o.offset_deg.to_radians(),
+    );
+    if o.probe {
+        println!(
+            "pair  stickiness 1 - (restoring force / fixed-pair stiffness), point-to-plane, +-0.3 mm:"
+        );
+        println!("      raw (stiff, weak dir) | target projected | both projected");
+        for &(i, j, _) in &chosen {
+            let gt = truth[i].inverse() * truth[j];
+            let (t, s) = (&pyr[i], &pyr[j]);
+            let (tl, sl) = (
+                t.levels.last().ok_or("no level")?,
+                s.levels.last().ok_or("no level")?,
+            );
+            let k = c.prepare.finest_knn.unwrap_or(c.prepare.knn);
+            let (td, sd) = (
+                Denoised::new(&tl.prepared, k)?,
+                Denoised::new(&sl.prepared, k)?,
+            );
+            let d = c.dist_factor * v;
+            let a = stickiness(&tl.prepared, &sl.prepared, &gt, d);
+            let b = stickiness(&td.prepared, &sl.prepared, &gt, d);
+            let e = stickiness(&td.prepared, &sd.prepared, &gt, d);
+            println!(
+                "{i}-{j}  {:.2} {:.2} | {:.2} {:.2} | {:.2} {:.2}",
+                a.0, a.1, b.0, b.1, e.0, e.1
+            );
+        }
+        return Ok(());
+    }
+    for &(i, j, ovl) in &chosen {
+        let gt = truth[i].inverse() * truth[j];
+        let (t, s) = (&projected[i], clean_pyr.as_ref().map_or(&pyr[j], |p| &p[j]));
+        let t0 = Instant::now();
+        let r = if o.fine_only {
+            let last = |p: &Pyramid| Pyramid {
+                levels: p.levels[p.levels.len() - 1..].to_vec(),
+            };
+            let fine = CellscanParams {
+                max_dist_m: Some(c.dist_factor * v),
+                ..c.clone()
+            };
+            align_cellscan_pyramids(&last(t), &last(s), gt * off, &fine)?
+        } else {
+            align_cellscan_pyramids(t, s, gt * off, c)?
+        };
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let d = pose_difference(&r.target_from_source, &gt);
+        let delta: Vec6 = se3_log(&(gt.inverse() * r.target_from_source));
+        let sigma_r = residual_rms(t, s, &r.target_from_source, c.dist_factor * v);
+        let h: Mat6 = (r.information + r.information.transpose()) * 0.5;
+        let cov = h.try_inverse().unwrap_or_else(Mat6::zeros) * sigma_r * sigma_r;
+        let block = |k: usize| {
+            cov.fixed_view::<3, 3>(k, k)
+                .into_owned()
+                .symmetric_eigenvalues()
+                .max()
+                .max(0.0)
+                .sqrt()
+        };
+        let chi = (delta.dot(&(h * delta))).max(0.0).sqrt() / sigma_r;
+        let (tl, sl) = (
+            t.levels.last().ok_or("no level")?,
+            s.levels.last().ok_or("no level")?,
+        );
+        let (kk, hp) = stiffness(
+            &tl.prepared,
+            &sl.prepared,
+            &r.target_from_source,
+            c.dist_factor * v,
+        );
+        let ki = kk.try_inverse().unwrap_or_else(Mat6::zeros);
+        let cov_s = ki * hp * ki * sigma_r * sigma_r;
+        let chi_s = cov_s
+            .try_inverse()
+            .map_or(f64::NAN, |ci| delta.dot(&(ci * delta)).max(0.0).sqrt());
+        let chi_p = delta.dot(&(hp * delta)).max(0.0).sqrt() / sigma_r;
+        eprintln!(
+            "  {i}-{j} chi with the point-to-plane H {chi_p:.1}, with the sandwich K⁻¹HK⁻¹ {chi_s:.1}"
+        );
+        println!(
+            "{i}-{j}  {ovl:.2}  {:.4}  {:.3}  {:.4}  {:.4}  {chi:6.1}  {:3}  {ms:.0}",
+            d.rotation_rad.to_degrees(),
+            d.translation_m * 1e3,
+            block(0).to_degrees(),
+            block(3) * 1e3,
+            r.iterations
+        );
+        sr += d.rotation_rad.to_degrees();
+        rots.push(d.rotation_rad.to_degrees());
+        st += d.translation_m * 1e3;
+        sms += ms;
+    }
+    let n = chosen.len().max(1) as f64;
+    rots.sort_by(f64::total_cmp);
+    println!(
+        "median {:.4} deg, over 0.1 deg: {}, mean {:.4} deg {:.3} mm {:.0} ms per pair",
+        rots.get(rots.len() / 2).copied().unwrap_or(0.0),
+        rots.iter().filter(|&&r| r > 0.1).count(),
+        sr / n,
+        st / n,
+        sms / n
+    );
+    Ok(())
+}
