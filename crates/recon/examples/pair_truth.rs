@@ -13,12 +13,19 @@
 //! `--no-dropout`, `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
 //! `--fine-only` (only the finest stage, bounded at its 3 voxels), `--tol X` (finest step tolerance,
 //! voxels), `--iters N`, `--knn K` (finest normals), `--no-border`, `--no-kernel`,
-//! `--residual sym|frozen|plane|gicp`, `--voxel M`, `--denoise`, `--offset DEG` (start off the
-//! truth by DEG about a fixed axis, and DEG x 2 mm).
+//! `--residual sym|frozen|plane|gicp`, `--voxel M`, `--no-denoise` (the finest stage on the views
+//! as they are; recon's default projects both onto their local planes when both are noisy),
+//! `--denoise` (that projection, recon's default), `--project-target` (the target only),
+//! `--true-normals` (each point takes the normal of the noise-free view), `--offset DEG` (start off
+//! the truth by DEG about a fixed axis, and DEG x 2 mm). `--probe` prints each pair's stickiness
+//! (how much weaker the re-associated restoring force is than the fixed-pair model); `--recon`
+//! runs the whole reconstruction (the 8-view test's set-up with `--small`, else the bench's).
 //!
 //! Columns: rotation and translation error to the truth; `sig` the inverse-information standard
 //! deviations of the result (`σ_r² H⁻¹`, `σ_r` the finest residual's RMS), worst direction; `chi`
-//! the error's length in those sigmas (`√(δᵀ H δ) / σ_r`); iterations; time.
+//! the error's length in those sigmas (`√(δᵀ H δ) / σ_r`); iterations; time. On stderr the same
+//! error in the sigmas of point-to-plane's `H` and of the sandwich `σ_r² K⁻¹ H K⁻¹` (`K` the
+//! re-associated stiffness).
 
 use cellscan_cloud::KdTree;
 use cellscan_cloud::{Attributes, PointCloud, SpatialIndex};
@@ -95,6 +102,10 @@ fn opts() -> Res<Opts> {
             "--no-kernel" => o.params.fine_kernel_kappa = None,
             "--voxel" => o.params.voxel_m = Some(value(&mut it, a)?),
             "--offset" => o.offset_deg = value(&mut it, a)?,
+            "--no-denoise" => {
+                o.params.denoise_min_noise = None;
+                o.params.prepare.denoise_finest = false;
+            }
             "--denoise" => {
                 o.params.denoise_min_noise = Some(0.1);
                 o.params.prepare.denoise_finest = true;

@@ -30,7 +30,9 @@ pub use edge_selection::select_edges;
 pub use error::Error;
 pub use fusion::{FusionParams, fit_to_model, fuse};
 pub use graph_check::GraphError;
-pub use pairwise::{EdgeStatus, PairEdge, PairParams, find_overlaps, register_pairs};
+pub use pairwise::{
+    EdgeStatus, PairEdge, PairParams, denoised_cellscan, find_overlaps, register_pairs,
+};
 pub use pose_graph::{
     Edge, GraphStop, PoseGraph, PoseGraphParams, PoseGraphResult, Prior, edge_residual, optimize,
     prior_residual,

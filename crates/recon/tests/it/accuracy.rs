@@ -63,13 +63,12 @@ fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
         result.edges.len(),
         result.timing
     );
-    // Measured (seed 11/5, 212x120 views, 3 mm voxel): 4.96 deg / 24.6 mm -> 0.091 deg / 0.53 mm
-    // with all 28 pairs (each view's 8 best: all of them here) and up to 3 refining passes (0.150 /
-    // 0.88 with each view's 4 best, 20 pairs). Other noise seeds of the same set-up (12, 13, 14):
-    // 0.19 / 0.83, 0.20 / 0.67, 0.20 / 1.16 (4 best: 0.21 / 0.85, 0.21 / 0.80, 0.23 / 1.17). The
-    // issue's 0.1 deg / 0.3 mm is not reached: the pairs' own error from the camera noise (the
-    // same from the true pose, different per noise seed) is 0.05-0.2 deg and 0.2-1 mm, see the
-    // crate README.
+    // Measured (seed 11/5, 212x120 views, 3 mm voxel): 4.96 deg / 24.6 mm -> 0.103 deg / 0.54 mm
+    // with all 28 pairs and up to 3 refining passes; noise seeds 12, 13, 14: 0.17 / 0.99, 0.19 /
+    // 0.51, 0.18 / 0.94 (before the denoised finest stage of `denoised_cellscan`: 0.091 / 0.53,
+    // 0.19 / 0.83, 0.20 / 0.67, 0.20 / 1.16). The 0.1 deg / 0.3 mm is not reached: the
+    // pairs' own error from the camera noise (the same from the true pose, different per noise
+    // seed; `examples/pair_truth.rs --small`) is 0.05-0.2 deg and 0.2-1 mm, see the crate README.
     assert!(after.0 < 0.2 && after.1 < 1.0, "{after:?}");
     assert!(after.0 < before.0 / 20.0 && after.1 < before.1 / 20.0);
 }
