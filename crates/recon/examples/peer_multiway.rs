@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! /work/venv-peers/bin/python ../shared/bench/peer_bench.py --mode synth --dump DIR --dump-only
-//! cargo run --release -p cellscan-recon --example peer_multiway -- DIR
+//! cargo run --release -p cellscan-recon --example peer_multiway -- DIR [--no-denoise]
 //! ```
 //! The starting poses are the benchmark's perturbed pairwise starts chained from view 0 (about 5° and
 //! 20 mm off each); there is no robot, so view 0 is fixed and no priors are used, as Open3D does.
@@ -57,6 +57,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..ReconParams::default()
     };
     params.pairs.overlap_dist_m = 0.05;
+    if std::env::args().any(|a| a == "--no-denoise") {
+        // The finest stage on the views as they are (the default before `denoised_cellscan`).
+        params.pairs.align.cellscan = cellscan_register::CellscanParams::default();
+    }
     let t = Instant::now();
     let result = reconstruct(&set, &params)?;
     let seconds = t.elapsed().as_secs_f64();
