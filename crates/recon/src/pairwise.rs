@@ -255,16 +255,7 @@ fn align_on_pyramids(
     params: &PairParams,
     near: bool,
 ) -> Result<cellscan_register::RegistrationResult, cellscan_register::Error> {
-    // A pair below half the acceptance fitness after a coarse stage is given up there.
-    let abandoning = CellscanParams {
-        abandon_fitness: params
-            .align
-            .cellscan
-            .abandon_fitness
-            .or(Some(0.5 * params.min_fitness)),
-        ..params.align.cellscan.clone()
-    };
-    let c = &abandoning;
+    let c = &params.align.cellscan;
     let min = c.min_level_points;
     let n = t.levels.len().min(s.levels.len());
     let mut skip = 0;

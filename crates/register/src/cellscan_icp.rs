@@ -62,10 +62,6 @@ pub struct CellscanParams {
     /// one-sidedness ([`Denoised::one_sided`], step 3a of `cellscan_icp.md`) above this. Default
     /// `Some(0.3)`; `None` keeps them ([`CellscanParams::low_noise`]).
     pub border_ratio: Option<f64>,
-    /// The schedule stops after a coarse stage whose fitness is below this: the pair cannot reach
-    /// the acceptance threshold its caller holds it to (cellscan-recon drops pairs under its
-    /// `min_fitness` and passes half of it), so the finer, costlier stages are not run. Default `None`.
-    pub abandon_fitness: Option<f64>,
     /// Anderson acceleration of every stage over this many past steps (step 5a of `cellscan_icp.md`);
     /// 0: none. Default 5.
     pub anderson_depth: usize,
@@ -105,7 +101,6 @@ impl Default for CellscanParams {
             prepare: PrepareParams::default(),
             fine_residual: FineResidual::Symmetric,
             border_ratio: Some(0.3),
-            abandon_fitness: None,
             anderson_depth: 5,
         }
     }
@@ -327,15 +322,12 @@ fn run_schedule(
         iterations += r.iterations;
         r.iterations = iterations;
         t = r.target_from_source;
-        let (stop, fitness) = (r.stop, r.fitness);
+        let stop = r.stop;
         last = Some(r);
-        let hopeless = !finest && params.abandon_fitness.is_some_and(|f| fitness < f);
-        if hopeless
-            || matches!(
-                stop,
-                StopReason::TooFewCorrespondences | StopReason::Diverged
-            )
-        {
+        if matches!(
+            stop,
+            StopReason::TooFewCorrespondences | StopReason::Diverged
+        ) {
             break;
         }
     }

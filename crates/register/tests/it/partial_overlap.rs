@@ -56,38 +56,3 @@ fn a_good_start_on_partly_overlapping_views_stays_good() {
         );
     }
 }
-
-#[test]
-fn a_pair_under_its_abandon_fitness_stops_after_the_coarse_stage() {
-    let mut sim = builtin("door_cell").unwrap();
-    sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
-    sim.plan = ViewPlan::Hemisphere {
-        count: 8,
-        radius_m: 0.35,
-        min_elevation_deg: 50.0,
-        max_elevation_deg: 80.0,
-        target_m: None,
-    };
-    let set = simulate_views(&sim, 7).unwrap();
-    let (vi, vj) = (&set.views[0], &set.views[1]);
-    let init = vi.world_from_camera.inverse() * vj.world_from_camera;
-    let vox = VoxelDownsampleParams {
-        voxel_size_m: 0.003,
-        anchor: VoxelAnchor::FrameOrigin,
-    };
-    let target = voxel_downsample(&vi.cloud_in_camera, &vox).unwrap();
-    let source = voxel_downsample(&vj.cloud_in_camera, &vox).unwrap();
-    let mut params = AlignParams::default();
-    params.cellscan.max_dist_m = Some(0.05);
-    let full = align(&target, &source, init, &params).unwrap();
-    // No pair reaches a fitness above 1: the schedule gives up after its first stage.
-    params.cellscan.abandon_fitness = Some(1.01);
-    let first = align(&target, &source, init, &params).unwrap();
-    assert!(full.fitness > 0.3, "{full:?}");
-    assert!(
-        first.iterations < full.iterations,
-        "{} vs {}",
-        first.iterations,
-        full.iterations
-    );
-}
