@@ -59,7 +59,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     params.pairs.overlap_dist_m = 0.05;
     if std::env::args().any(|a| a == "--no-denoise") {
         // The finest stage on the views as they are (the default before `denoised_cellscan`).
-        params.pairs.align.cellscan = cellscan_register::CellscanParams::default();
+        params.pairs.align.cellscan.denoise_min_noise = None;
+        params.pairs.align.cellscan.prepare.denoise_finest = false;
     }
     let t = Instant::now();
     let result = reconstruct(&set, &params)?;

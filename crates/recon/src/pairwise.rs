@@ -40,15 +40,15 @@ pub struct PairParams {
     /// so every pair kept makes the graph more accurate (10-view bench: 0.19° / 0.93 mm with 4, 0.13° /
     /// 0.68 mm with 6, 0.11° / 0.52 mm with 8 or all), while the cap keeps big sets from growing as n².
     pub max_neighbours: Option<usize>,
-    /// The registration: cellscan ICP, its finest stage on both views projected onto their local
-    /// planes when both are noisy ([`denoised_cellscan`]).
+    /// The registration (cellscan ICP by default; [`crate::ReconParams::default`] adds
+    /// [`denoised_cellscan`]).
     pub align: AlignParams,
 }
 
-/// cellscan ICP with the denoised finest stage (step 4a of `cellscan_icp.md`: each finest-level
-/// point moved along its normal onto the plane of its 20 nearest neighbours, on both views, when
-/// both views' noise across the surface exceeds 0.1 voxel and is noise, not curvature); otherwise
-/// [`CellscanParams::default`] (annealed kernel and border test kept).
+/// `base` with the denoised finest stage (step 4a of `cellscan_icp.md`: each finest-level point
+/// moved along its normal onto the plane of its nearest neighbours, on both views, when both views'
+/// noise across the surface exceeds 0.1 voxel and is noise, not curvature); all else of `base` kept
+/// (with the default: the annealed kernel and the border test).
 ///
 /// Why: a depth camera's noise (D435: σ = 1.2 mm at 0.35 m) is about the views' point spacing, so
 /// the nearest target point of a source point is chosen by the noise more than by the position:
@@ -61,15 +61,14 @@ pub struct PairParams {
 /// the normal 60 % → 10 %): pair error from the truth 0.056° → 0.025° (mean of 10 pairs), the
 /// bench's worst relative pose 0.109° / 0.52 mm → 0.056° / 0.31 mm (sim seed 2: 0.059° / 0.63 mm
 /// → 0.042° / 0.22 mm), no slower.
-pub fn denoised_cellscan() -> CellscanParams {
-    let d = CellscanParams::default();
+pub fn denoised_cellscan(base: CellscanParams) -> CellscanParams {
     CellscanParams {
         denoise_min_noise: Some(0.1),
         prepare: PrepareParams {
             denoise_finest: true,
-            ..d.prepare
+            ..base.prepare
         },
-        ..d
+        ..base
     }
 }
 
@@ -82,10 +81,7 @@ impl Default for PairParams {
             edge_sigma_m: 0.0002,
             overlap_samples: 2000,
             max_neighbours: Some(8),
-            align: AlignParams {
-                cellscan: denoised_cellscan(),
-                ..AlignParams::default()
-            },
+            align: AlignParams::default(),
         }
     }
 }

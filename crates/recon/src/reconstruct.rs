@@ -4,7 +4,8 @@
 use crate::edge_selection::select_edges;
 use crate::fusion::{FusionParams, fit_to_model, fuse};
 use crate::pairwise::{
-    EdgeStatus, PairEdge, PairParams, find_overlaps, register_pairs_on, view_pyramids,
+    EdgeStatus, PairEdge, PairParams, denoised_cellscan, find_overlaps, register_pairs_on,
+    view_pyramids,
 };
 use crate::{
     Edge, Error, NoProgress, PoseGraph, PoseGraphParams, PoseGraphResult, Prior, Progress, Stage,
@@ -45,9 +46,12 @@ pub struct ReconParams {
 
 impl Default for ReconParams {
     fn default() -> Self {
+        let mut pairs = recon_pairs();
+        // Between a depth camera's noisy views the matches follow the noise: see `denoised_cellscan`.
+        pairs.align.cellscan = denoised_cellscan(pairs.align.cellscan);
         Self {
             voxel_m: 0.003,
-            pairs: recon_pairs(),
+            pairs,
             graph: PoseGraphParams::default(),
             prior_sigma: Some((1f64.to_radians(), 0.005)),
             anchor: None,
