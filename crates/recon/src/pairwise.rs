@@ -60,7 +60,8 @@ pub struct PairParams {
 /// the clouds keep their information but not the noise that the matches follow (stickiness along
 /// the normal 60 % → 10 %): pair error from the truth 0.056° → 0.025° (mean of 10 pairs), the
 /// bench's worst relative pose 0.109° / 0.52 mm → 0.056° / 0.31 mm (sim seed 2: 0.059° / 0.63 mm
-/// → 0.042° / 0.22 mm), no slower.
+/// → 0.042° / 0.22 mm); the bench's pairwise stage 7 % slower (the projection is built once per view,
+/// also when the noise test then leaves the views alone: 15-20 % on the Redwood frames).
 pub fn denoised_cellscan(base: CellscanParams) -> CellscanParams {
     CellscanParams {
         denoise_min_noise: Some(0.1),

@@ -27,18 +27,21 @@
 //! error in the sigmas of point-to-plane's `H` and of the sandwich `σ_r² K⁻¹ H K⁻¹` (`K` the
 //! re-associated stiffness).
 
-use cellscan_cloud::KdTree;
-use cellscan_cloud::{Attributes, PointCloud, SpatialIndex};
-use cellscan_geom::se3_exp;
+use cellscan_cloud::{Attributes, PointCloud};
 use cellscan_geom::{Iso3, Mat6, Vec3, Vec6, pose_difference, se3_log};
 use cellscan_recon::{PairParams, Preprocess, ReconParams, find_overlaps, preprocess_view};
 use cellscan_register::{
-    CellscanParams, Clouds, CorrespondenceParams, Denoised, FineResidual, IcpProblem, PointToPlane,
-    Prepared, Problem, Pyramid, PyramidParams, align_cellscan_pyramids, median_spacing_m,
+    CellscanParams, Denoised, FineResidual, Pyramid, PyramidParams, align_cellscan_pyramids,
+    median_spacing_m,
 };
 use cellscan_sim::{DepthNoise, PoseNoise, ViewPlan, builtin, simulate_views};
 use rayon::prelude::*;
 use std::time::Instant;
+
+mod probes;
+mod recon;
+
+use probes::{residual_rms, stickiness, stiffness, true_normals};
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
 
@@ -202,271 +205,10 @@ fn pyramids(clouds: &[PointCloud], c: &CellscanParams) -> Res<(Vec<Pyramid>, f64
     Ok((built, v))
 }
 
-/// Every finest-level point of `noisy` takes the normal of its nearest point in `clean` (the same
-/// view without noise): the true surface's normal at the noisy points.
-fn true_normals(noisy: &mut Pyramid, clean: &Pyramid) {
-    let (Some(n), Some(c)) = (noisy.levels.last_mut(), clean.levels.last()) else {
-        return;
-    };
-    let cn = c.prepared.cloud.normals.as_deref().unwrap_or(&[]);
-    let normals: Vec<_> = n
-        .prepared
-        .cloud
-        .positions
-        .iter()
-        .map(|p| {
-            let hit = c.prepared.index.nearest_within(p, f32::INFINITY);
-            hit.map_or(cellscan_geom::Vec3f::z(), |h| cn[h.index as usize])
-        })
-        .collect();
-    let old = n.prepared.cloud.normals.as_deref().unwrap_or(&[]);
-    let tilt: f64 = normals
-        .iter()
-        .zip(old)
-        .map(|(a, b)| f64::from(a.dot(b).abs().min(1.0)).acos().to_degrees())
-        .sum::<f64>()
-        / old.len().max(1) as f64;
-    eprintln!("true normals: mean tilt of the estimated ones {tilt:.2} deg");
-    *n = cellscan_register::Level::new(
-        n.voxel_m,
-        cellscan_register::Prepared {
-            cloud: PointCloud {
-                normals: Some(normals),
-                ..n.prepared.cloud.clone()
-            },
-            index: n.prepared.index.clone(),
-        },
-        None,
-    );
-}
-
-/// `1 − δᵀ(b(+δ) − b(−δ)) / (2 δᵀ H δ)` for point-to-plane at `pose` with re-association, along
-/// the stiffest and the weakest direction of `H` (rotations scaled by the source radius), each moved
-/// by 0.3 mm: 0 when the matches stay put, towards 1 when they follow the source (the restoring
-/// force of the re-associated objective is that fraction weaker than its Gauss-Newton model).
-fn stickiness(t: &Prepared, s: &Prepared, pose: &Iso3, d: f64) -> (f64, f64) {
-    let clouds = Clouds::new(&t.cloud, &s.cloud);
-    let params = CorrespondenceParams {
-        max_dist_m: d,
-        ..CorrespondenceParams::default()
-    };
-    let mut problem = IcpProblem::new(clouds, &t.index, None::<&KdTree>, PointToPlane, params);
-    let l = problem.length_scale_m();
-    let sys = problem.linearize(pose);
-    let scale = Vec6::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0, 1.0, 1.0);
-    let hs = Mat6::from_fn(|a, b| sys.h[(a, b)] * scale[a] * scale[b]);
-    let eig = hs.symmetric_eigen();
-    let mut order: Vec<usize> = (0..6).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let mut along = |k: usize| {
-        let dir = eig
-            .eigenvectors
-            .column(k)
-            .into_owned()
-            .component_mul(&scale)
-            * 3e-4;
-        let plus = problem.linearize(&(pose * se3_exp(&dir))).b;
-        let minus = problem.linearize(&(pose * se3_exp(&-dir))).b;
-        1.0 - dir.dot(&(plus - minus)) / (2.0 * dir.dot(&(sys.h * dir)))
-    };
-    (along(order[5]), along(order[0]))
-}
-
-/// The effective stiffness `K = ∂b/∂δ` of point-to-plane at `pose` with re-association (central
-/// differences of ±0.3 mm along each eigen-direction of `H`), symmetrised, and `H`.
-fn stiffness(t: &Prepared, s: &Prepared, pose: &Iso3, d: f64) -> (Mat6, Mat6) {
-    let clouds = Clouds::new(&t.cloud, &s.cloud);
-    let params = CorrespondenceParams {
-        max_dist_m: d,
-        ..CorrespondenceParams::default()
-    };
-    let mut problem = IcpProblem::new(clouds, &t.index, None::<&KdTree>, PointToPlane, params);
-    let l = problem.length_scale_m();
-    let sys = problem.linearize(pose);
-    let scale = Vec6::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0, 1.0, 1.0);
-    let hs = Mat6::from_fn(|a, b| sys.h[(a, b)] * scale[a] * scale[b]);
-    let eig = hs.symmetric_eigen();
-    let (mut dirs, mut db) = (Mat6::zeros(), Mat6::zeros());
-    for k in 0..6 {
-        let dir = eig
-            .eigenvectors
-            .column(k)
-            .into_owned()
-            .component_mul(&scale)
-            * 3e-4;
-        let plus = problem.linearize(&(pose * se3_exp(&dir))).b;
-        let minus = problem.linearize(&(pose * se3_exp(&-dir))).b;
-        dirs.set_column(k, &dir);
-        db.set_column(k, &((plus - minus) * 0.5));
-    }
-    let k = db * dirs.try_inverse().unwrap_or_else(Mat6::zeros);
-    ((k + k.transpose()) * 0.5, sys.h)
-}
-
-/// RMS of the point-to-plane residual (target normals) of the finest level at `t`, within `d`.
-fn residual_rms(t: &Pyramid, s: &Pyramid, pose: &Iso3, d: f64) -> f64 {
-    let (tl, sl) = (&t.levels[t.levels.len() - 1], &s.levels[s.levels.len() - 1]);
-    let normals = tl.prepared.cloud.normals.as_deref().unwrap_or(&[]);
-    let (mut sum, mut n) = (0.0, 0usize);
-    for p in &sl.prepared.cloud.positions {
-        let q = pose * p.cast::<f64>();
-        if let Some(hit) = tl.prepared.index.nearest_within(&q.cast(), d as f32) {
-            let y = tl.prepared.cloud.positions[hit.index as usize].cast::<f64>();
-            let r = normals[hit.index as usize].cast::<f64>().dot(&(q - y));
-            sum += r * r;
-            n += 1;
-        }
-    }
-    (sum / n.max(1) as f64).sqrt()
-}
-
-/// SplitMix64 with Box-Muller normals (the generator of the recon tests, for the same starts).
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
-    }
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-    fn unit(&mut self) -> Vec3 {
-        Vec3::new(self.normal(), self.normal(), self.normal()).normalize()
-    }
-}
-
-/// The worst relative pose (deg, mm) of `poses` against `truth`.
-fn worst(poses: &[Iso3], truth: &[Iso3]) -> (f64, f64) {
-    let mut w = (0.0f64, 0.0f64);
-    for i in 0..poses.len() {
-        for j in i + 1..poses.len() {
-            let d = pose_difference(
-                &(poses[i].inverse() * poses[j]),
-                &(truth[i].inverse() * truth[j]),
-            );
-            w = (
-                w.0.max(d.rotation_rad.to_degrees()),
-                w.1.max(d.translation_m * 1e3),
-            );
-        }
-    }
-    w
-}
-
-/// The whole reconstruction with these cellscan ICP settings: the 8-view accuracy test's set-up
-/// (212 x 120 views, starts up to 3 deg / 10 mm off, noise seed `SEED`), or with the bench's views
-/// (`--recon` without `--small`: 10 views of 100k points, starts 2 deg / 5 mm off).
-fn recon(o: &Opts) -> Res<()> {
-    let mut sim = builtin("door_cell")?;
-    sim.arm.error = PoseNoise::default();
-    sim.camera.noise = o.noise;
-    if o.small {
-        sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
-    }
-    sim.plan = ViewPlan::Hemisphere {
-        count: if o.small { 8 } else { 10 },
-        radius_m: 0.35,
-        min_elevation_deg: 50.0,
-        max_elevation_deg: 80.0,
-        target_m: None,
-    };
-    let simulated = simulate_views(&sim, o.seed)?;
-    let truth: Vec<Iso3> = simulated
-        .views
-        .iter()
-        .map(|v| v.world_from_camera)
-        .collect();
-    let mut rng = Rng::new(5);
-    let starts: Vec<Iso3> = truth
-        .iter()
-        .enumerate()
-        .map(|(k, t)| {
-            if o.small {
-                let (r, d) = (3.0 * rng.uniform().sqrt(), 0.01 * rng.uniform().sqrt());
-                let (axis, along) = (rng.unit(), rng.unit());
-                t * Iso3::new(along * d, axis * r.to_radians())
-            } else {
-                let a = (k as f64) * 2.4;
-                let dir = Vec3::new(a.cos(), a.sin(), 0.5).normalize();
-                t * Iso3::new(
-                    dir.cross(&Vec3::z()).normalize() * 0.005,
-                    dir * 2f64.to_radians(),
-                )
-            }
-        })
-        .collect();
-    let views = simulated
-        .views
-        .iter()
-        .zip(&starts)
-        .enumerate()
-        .map(|(k, (v, s))| {
-            let c = &v.cloud_in_camera;
-            let c = if o.small {
-                c.clone()
-            } else {
-                PointCloud::from_positions(
-                    (0..100_000)
-                        .map(|i| c.positions[i * c.len() / 100_000])
-                        .collect(),
-                )
-            };
-            (format!("v{k}"), c, *s)
-        })
-        .collect();
-    let mut set = cellscan_recon::ViewSet::from_clouds(views);
-    let mut params = ReconParams::default();
-    if !o.small {
-        set.preprocess.voxel_m = Some(0.0008);
-        params.fusion.voxel_m = Some(0.002);
-    }
-    params.pairs.align.cellscan = o.params.clone();
-    let t = Instant::now();
-    let result = cellscan_recon::reconstruct(&set, &params)?;
-    let poses: Vec<Iso3> = result.views.iter().map(|v| v.world_from_camera).collect();
-    let w = worst(&poses, &truth);
-    if std::env::var_os("PAIR_TRUTH_EDGES").is_some() {
-        for e in &result.edges {
-            let gt = truth[e.i].inverse() * truth[e.j];
-            let d = pose_difference(&e.i_from_j, &gt);
-            let g = pose_difference(&(poses[e.i].inverse() * poses[e.j]), &gt);
-            println!(
-                "edge {}-{} {:?} fit {:.2} edge err {:.4} deg {:.3} mm | graph {:.4} deg {:.3} mm",
-                e.i,
-                e.j,
-                e.status,
-                e.fitness,
-                d.rotation_rad.to_degrees(),
-                d.translation_m * 1e3,
-                g.rotation_rad.to_degrees(),
-                g.translation_m * 1e3
-            );
-        }
-    }
-    println!(
-        "recon seed {}: worst relative pose {:.4} deg / {:.3} mm, {:.1} s (pairwise {:.1} s, {} registrations)",
-        o.seed,
-        w.0,
-        w.1,
-        t.elapsed().as_secs_f64(),
-        result.timing.pairwise_s,
-        result.timing.registrations
-    );
-    Ok(())
-}
-
 fn main() -> Res<()> {
     let o = opts()?;
     if o.recon {
-        return recon(&o);
+        return recon::recon(&o);
     }
     let (clouds, truth) = views(&o, o.noise)?;
     let clean = if o.clean_source || o.true_normals {
