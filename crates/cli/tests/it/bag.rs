@@ -176,7 +176,10 @@ fn a_simulated_recording_reconstructs_like_its_views() {
         for r in 0..3 {
             for c in 0..4 {
                 let (x, y) = (ma[r][c].as_f64().unwrap(), mb[r][c].as_f64().unwrap());
-                assert!((x - y).abs() < 1e-9, "{}: ({r}, {c}) {x} vs {y}", a["name"]);
+                // The starts differ in their last bits (the pose log's text round trip); the pair
+                // ICP stops at steps of 1e-2 voxel (30 um at the 3 mm default), so two runs from
+                // such starts agree to well within that, not to the last bit.
+                assert!((x - y).abs() < 1e-5, "{}: ({r}, {c}) {x} vs {y}", a["name"]);
             }
         }
     }
