@@ -2,6 +2,7 @@
 //! index built once by the caller, then filtered (mutual check, normal compatibility, distance trimming).
 
 use crate::Clouds;
+use crate::clearance::{self, Clearance};
 use crate::clouds::Estimate;
 use cellscan_cloud::{BruteForce, KdTree, SpatialIndex};
 use cellscan_geom::{Point3, Point3f};
@@ -86,15 +87,39 @@ pub fn associate<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     params: &CorrespondenceParams,
     estimate: &Estimate,
 ) -> Vec<Pair> {
+    associate_with(clouds, target_search, source_search, params, estimate, None)
+}
+
+/// [`associate`], skipping the source points that `clearance` (kept across the calls of one ICP
+/// run, one entry per source point) shows cannot have a match: the same pairs.
+pub(crate) fn associate_with<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
+    clouds: &Clouds<'_>,
+    target_search: &S,
+    source_search: Option<&Q>,
+    params: &CorrespondenceParams,
+    estimate: &Estimate,
+    clearance: Option<&mut Clearance>,
+) -> Vec<Pair> {
     let max_dist = params.max_dist_m as f32;
     let source_from_target = estimate.target_from_source.inverse();
     let min_cos = params.max_normal_angle_rad.map(f64::cos);
     let check_normals =
         min_cos.is_some() && !clouds.source_normals.is_empty() && !clouds.target_normals.is_empty();
     let mutual = if params.mutual { source_search } else { None };
-    let pair_of = |(i, p): (usize, &Point3f)| {
-        let q = estimate.target_from_source * p.cast::<f64>();
-        let (j, d2) = target_search.nearest_within(&q.cast::<f32>(), max_dist)?;
+    let pair_of = |(i, p): (usize, &Point3f), entry: Option<&mut (Point3f, f32)>| {
+        let q = (estimate.target_from_source * p.cast::<f64>()).cast::<f32>();
+        let (j, d2) = match entry {
+            Some(e) => {
+                if clearance::skip(e, &q, max_dist) {
+                    return None;
+                }
+                let found = target_search.nearest_within(&q, max_dist);
+                let wider = |far| target_search.nearest_within(&q, far).map(|(_, d2)| d2);
+                clearance::record(e, q, found.is_some(), wider, max_dist);
+                found?
+            }
+            None => target_search.nearest_within(&q, max_dist)?,
+        };
         if let Some(index) = mutual {
             let y: Point3 = clouds.target.positions[j as usize].cast::<f64>();
             let back = (source_from_target * y).cast::<f32>();
@@ -119,14 +144,36 @@ pub fn associate<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     let positions = &clouds.source.positions;
     // Small clouds are searched on the calling thread: handing a few hundred queries to the pool
     // costs more than the queries (the same pairs in the same order either way).
-    let mut pairs: Vec<Pair> = if positions.len() < SEQUENTIAL_BELOW {
-        positions.iter().enumerate().filter_map(pair_of).collect()
-    } else {
-        positions
+    let sequential = positions.len() < SEQUENTIAL_BELOW;
+    let mut pairs: Vec<Pair> = match clearance {
+        Some(c) if c.len() == positions.len() => {
+            let entries = c.entries_mut();
+            if sequential {
+                positions
+                    .iter()
+                    .enumerate()
+                    .zip(entries.iter_mut())
+                    .filter_map(|(ip, e)| pair_of(ip, Some(e)))
+                    .collect()
+            } else {
+                positions
+                    .par_iter()
+                    .enumerate()
+                    .zip(entries.par_iter_mut())
+                    .filter_map(|(ip, e)| pair_of(ip, Some(e)))
+                    .collect()
+            }
+        }
+        _ if sequential => positions
+            .iter()
+            .enumerate()
+            .filter_map(|ip| pair_of(ip, None))
+            .collect(),
+        _ => positions
             .par_iter()
             .enumerate()
-            .filter_map(pair_of)
-            .collect()
+            .filter_map(|ip| pair_of(ip, None))
+            .collect(),
     };
     if params.trim_quantile < 1.0 && !pairs.is_empty() {
         let threshold = quantile(
@@ -220,5 +267,41 @@ mod tests {
         assert_eq!(quantile(vec![5.0, 1.0, 3.0, 2.0, 4.0], 0.5), 3.0);
         assert_eq!(quantile(vec![5.0, 1.0, 3.0], 1.0), 5.0);
         assert_eq!(quantile(vec![5.0, 1.0, 3.0], 0.0), 1.0);
+    }
+
+    #[test]
+    fn skipping_far_points_finds_the_same_pairs() {
+        // The source half off the target: its far half is skipped after the first search.
+        let target = grid(40, 0.01);
+        let mut source = grid(40, 0.01);
+        for p in &mut source.positions {
+            p.x += 0.25;
+        }
+        let tree = KdTree::build(&target.positions).unwrap();
+        let clouds = Clouds::new(&target, &source);
+        let params = CorrespondenceParams {
+            max_dist_m: 0.012,
+            ..CorrespondenceParams::default()
+        };
+        let mut clearance = Clearance::new(source.len());
+        // Small steps, then a jump that brings the far points into range.
+        let xs = [0.0, -0.002, -0.004, -0.005, -0.2, -0.21];
+        for (k, x) in xs.into_iter().enumerate() {
+            let est = Estimate::new(Iso3::new(
+                Vec3::new(x, 0.001 * k as f64, 0.0),
+                Vec3::z() * 0.002 * k as f64,
+            ));
+            let plain = associate(&clouds, &tree, None::<&KdTree>, &params, &est);
+            let kept = associate_with(
+                &clouds,
+                &tree,
+                None::<&KdTree>,
+                &params,
+                &est,
+                Some(&mut clearance),
+            );
+            assert_eq!(plain, kept, "step {k}");
+            assert!(!plain.is_empty());
+        }
     }
 }

@@ -19,6 +19,7 @@ mod border;
 mod cellscan_icp;
 mod cellscan_stage;
 mod checker;
+mod clearance;
 mod clouds;
 mod colored;
 mod convergence;

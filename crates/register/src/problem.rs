@@ -1,7 +1,8 @@
 //! The ICP problem: associate at the current estimate, then sum the factor over the pairs.
 
+use crate::clearance::Clearance;
 use crate::clouds::{Clouds, Estimate};
-use crate::correspondence::{CorrespondenceParams, CorrespondenceSearch, associate};
+use crate::correspondence::{CorrespondenceParams, CorrespondenceSearch, associate_with};
 use crate::linear_system::{reduce_ordered, sum_ordered};
 use crate::{Factor, LinearSystem, Pair, Problem};
 use cellscan_geom::Iso3;
@@ -25,6 +26,9 @@ pub struct IcpProblem<'a, S, Q, F> {
     /// border points). Default `None`.
     pub excluded_targets: Option<&'a [bool]>,
     pairs: Vec<Pair>,
+    /// How far the unmatched source points are from the target, so they are not searched again
+    /// while they cannot have come within the bound (`clearance.rs`).
+    clearance: Clearance,
     dropped: u32,
     length_scale_m: f64,
 }
@@ -63,6 +67,7 @@ impl<'a, S: CorrespondenceSearch, Q: CorrespondenceSearch, F: Factor> IcpProblem
             min_correspondences: 6,
             excluded_targets: None,
             pairs: Vec::new(),
+            clearance: Clearance::new(clouds.source.len()),
             dropped: 0,
             length_scale_m: var.sqrt(),
         }
@@ -84,12 +89,13 @@ impl<S: CorrespondenceSearch, Q: CorrespondenceSearch, F: Factor> Problem
 {
     fn linearize(&mut self, target_from_source: &Iso3) -> LinearSystem {
         let est = Estimate::new(*target_from_source);
-        self.pairs = associate(
+        self.pairs = associate_with(
             &self.clouds,
             self.target_search,
             self.source_search,
             &self.correspondences,
             &est,
+            Some(&mut self.clearance),
         );
         if let Some(excluded) = self.excluded_targets {
             let before = self.pairs.len();
