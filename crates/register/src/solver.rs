@@ -127,6 +127,13 @@ fn step_size(delta: &Vec6) -> (f64, f64) {
     )
 }
 
+/// Whether `delta` (already clamped) reaches the trust region's bound in rotation or translation.
+fn at_trust_limit(delta: &Vec6, (max_rot, max_trans): (f64, f64)) -> bool {
+    let near = |x: f64, limit: f64| limit.is_finite() && x >= limit * (1.0 - 1e-9);
+    near(delta.fixed_rows::<3>(0).norm(), max_rot)
+        || near(delta.fixed_rows::<3>(3).norm(), max_trans)
+}
+
 /// `delta` scaled down so that neither its rotation nor its translation exceeds `max_step`.
 fn clamp_step(delta: Vec6, (max_rot, max_trans): (f64, f64)) -> Vec6 {
     let rot = delta.fixed_rows::<3>(0).norm();
@@ -160,7 +167,7 @@ fn iterate<P: Problem>(
         last: LinearSystem::default(),
         previous_error: None,
     };
-    // The last poses of plain steps and their objectives, to detect a cycle.
+    // The last poses of plain steps and their mean objective per match, to detect a cycle.
     let mut visited: Vec<(Iso3, f64)> = Vec::with_capacity(CYCLE_WINDOW);
     for it in 1..=stop.max_iterations().max(1) {
         run.iterations = it;
@@ -172,7 +179,8 @@ fn iterate<P: Problem>(
         if anderson.as_ref().is_none_or(Anderson::is_over) {
             // Back within tolerance of a pose already visited: the plain iteration is cycling among
             // a few sets of correspondences (each step moves some matches, the next moves them
-            // back), so it ends at the best pose of the cycle.
+            // back), so it ends at the best pose of the cycle. (An oscillation that still decays,
+            // x_k = (−ρ)^k x_0 with ρ near 1, ends here too, at its best pose so far.)
             let returned = |t: &Iso3| {
                 let (rotation_step_rad, translation_step_m) =
                     step_size(&se3_log(&(t.inverse() * run.t)));
@@ -185,11 +193,13 @@ fn iterate<P: Problem>(
                 };
                 stop.check(&apart) == Some(StopReason::Converged)
             };
+            // Poses of a cycle keep different matches: they compare by the mean objective per match.
+            let mean = sys.error / f64::from(sys.inliers.max(1));
             if let Some(k) = visited.iter().position(|(t, _)| returned(t)) {
                 let best = visited[k..]
                     .iter()
                     .copied()
-                    .chain(std::iter::once((run.t, sys.error)))
+                    .chain(std::iter::once((run.t, mean)))
                     .min_by(|a, b| a.1.total_cmp(&b.1))
                     .map_or(run.t, |(t, _)| t);
                 if best != run.t {
@@ -201,30 +211,15 @@ fn iterate<P: Problem>(
             if visited.len() == CYCLE_WINDOW {
                 visited.remove(0);
             }
-            visited.push((run.t, sys.error));
+            visited.push((run.t, mean));
         }
         let Some(delta) = step(problem, &run.t, &sys) else {
             return run.finish(problem, StopReason::Diverged);
         };
-        let raw = delta;
-        let delta = clamp_step(raw, problem.max_step());
+        let max_step = problem.max_step();
+        let delta = clamp_step(delta, max_step);
         let mut plain = run.t * se3_exp(&delta);
         plain.rotation.renormalize();
-        run.t = match anderson.as_mut() {
-            // A step cut to the trust region is not a step of the converging map: start afresh.
-            Some(a) if delta != raw => {
-                a.restart();
-                plain
-            }
-            Some(a) => {
-                let mut next = a.next(&run.t, &plain);
-                let moved = clamp_step(se3_log(&(run.t.inverse() * next)), problem.max_step());
-                next = run.t * se3_exp(&moved);
-                next.rotation.renormalize();
-                next
-            }
-            None => plain,
-        };
         let (rotation_step_rad, translation_step_m) = step_size(&delta);
         let stats = IterationStats {
             iteration: it,
@@ -234,7 +229,26 @@ fn iterate<P: Problem>(
             previous_error: run.previous_error,
         };
         run.previous_error = Some(sys.error);
-        if let Some(reason) = stop.check(&stats) {
+        let reason = stop.check(&stats);
+        run.t = match anderson.as_mut() {
+            // A converged run ends at its plain update (within tolerance of where it was
+            // linearised), never at an extrapolated point.
+            _ if reason == Some(StopReason::Converged) => plain,
+            // A step cut to the trust region is not a step of the converging map: start afresh.
+            Some(a) if at_trust_limit(&delta, max_step) => {
+                a.restart();
+                plain
+            }
+            Some(a) => {
+                let mut next = a.next(&run.t, &plain);
+                let moved = clamp_step(se3_log(&(run.t.inverse() * next)), max_step);
+                next = run.t * se3_exp(&moved);
+                next.rotation.renormalize();
+                next
+            }
+            None => plain,
+        };
+        if let Some(reason) = reason {
             return run.finish(problem, reason);
         }
     }
