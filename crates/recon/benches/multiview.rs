@@ -7,11 +7,12 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-14 02:05, same run, idle machine, load average 1.4): cellscan 11.05 s
-//! (preprocessing 1.66 s, pairwise 8.33 s: 44 pairs, each view's 8 best plus a spanning forest;
-//! fusion 1.05 s; 1688 ICP iterations), worst relative pose 0.047° / 0.26 mm from 2.08° / 18.5 mm;
-//! Open3D multiway on the same 44 pairs 40.20 s, 3.71° / 10.1 mm: Open3D / cellscan time 3.64x. The
-//! issue's 10 s is not met. (01:48, before the clearance skip: 13.64 s against 40.47 s, 2.97x.) Before (00:00 the same day, idle): cellscan 22.9 s, 0.109° / 0.52 mm,
+//! Measured (2026-12-14 02:17, same run, load average 1.6): cellscan 11.96 s (preprocessing 2.02 s,
+//! pairwise 8.88 s: 44 pairs, each view's 8 best plus a spanning forest, and one re-registration;
+//! fusion 1.06 s; 1638 ICP iterations), worst relative pose 0.047° / 0.27 mm from 2.08° / 18.5 mm;
+//! Open3D multiway on the same 44 pairs 43.48 s, 3.71° / 10.1 mm: Open3D / cellscan time 3.64x. The
+//! issue's 10 s is not met. (02:05: 11.05 s against 40.20 s; 01:48, before the clearance skip:
+//! 13.64 s against 40.47 s, 2.97x.) Before (00:00 the same day, idle): cellscan 22.9 s, 0.109° / 0.52 mm,
 //! Open3D 39.9 s, 1.74x; session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass):
 //! cellscan 93.5 s, 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 
