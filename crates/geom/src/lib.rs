@@ -27,7 +27,7 @@ pub use rotation::{
 };
 pub use se3::{
     PoseDifference, hat, pose_difference, rotation_angle, rotation_angle_rad, se3_exp, se3_log,
-    so3_exp, so3_left_jacobian, so3_left_jacobian_inv, so3_log, vee,
+    so3_exp, so3_left_jacobian, so3_left_jacobian_inv, so3_log, vee, worst_relative_difference,
 };
 pub use types::{Iso3, Mat3, Mat4, Mat6, Point3, Point3f, Quat, Rot3, Vec3, Vec3f, Vec6};
 pub use units::{LengthUnit, ParseLengthError, format_length, parse_length};

@@ -158,6 +158,38 @@ pub fn pose_difference(estimate: &Iso3, truth: &Iso3) -> PoseDifference {
     }
 }
 
+/// The largest differences between the relative poses `i_from_j` of two sets of poses of the same
+/// frames (`estimate[k]` and `truth[k]` are both `world_from_k`), over every pair `i < j`: rotation
+/// and translation each at its own worst pair. It scores a multi-view registration against its
+/// truth whatever world frame the estimate is anchored in. Zero for fewer than two poses; pairs
+/// beyond the shorter slice are ignored.
+///
+/// ```
+/// use cellscan_geom::{Iso3, worst_relative_difference};
+/// let truth = [Iso3::identity(), Iso3::translation(1.0, 0.0, 0.0)];
+/// // The same relative pose, seen from another world frame: no difference.
+/// let moved = truth.map(|t| Iso3::translation(0.0, 5.0, 0.0) * t);
+/// assert!(worst_relative_difference(&moved, &truth).translation_m < 1e-12);
+/// ```
+pub fn worst_relative_difference(estimate: &[Iso3], truth: &[Iso3]) -> PoseDifference {
+    let n = estimate.len().min(truth.len());
+    let mut worst = PoseDifference {
+        rotation_rad: 0.0,
+        translation_m: 0.0,
+    };
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = pose_difference(
+                &(estimate[i].inverse() * estimate[j]),
+                &(truth[i].inverse() * truth[j]),
+            );
+            worst.rotation_rad = worst.rotation_rad.max(d.rotation_rad);
+            worst.translation_m = worst.translation_m.max(d.translation_m);
+        }
+    }
+    worst
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,5 +338,25 @@ mod tests {
             let d = pose_difference(&t12, &(t12 * se3_exp(&Vec6::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.0))));
             prop_assert!((d.rotation_rad - 0.01).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_worst_relative_difference_takes_each_part_at_its_own_worst_pair() {
+        let truth = [
+            Iso3::identity(),
+            Iso3::translation(1.0, 0.0, 0.0),
+            Iso3::translation(0.0, 1.0, 0.0),
+        ];
+        let mut estimate = truth;
+        // View 1 slid 3 mm, view 2 turned 0.01 rad about its own origin.
+        estimate[1] = Iso3::translation(1.003, 0.0, 0.0);
+        estimate[2] = truth[2] * Iso3::rotation(Vec3::z() * 0.01);
+        let d = worst_relative_difference(&estimate, &truth);
+        assert!((d.rotation_rad - 0.01).abs() < 1e-12, "{d:?}");
+        assert!(d.translation_m > 0.003 - 1e-12, "{d:?}");
+        assert_eq!(
+            worst_relative_difference(&truth[..1], &truth[..1]).rotation_rad,
+            0.0
+        );
     }
 }

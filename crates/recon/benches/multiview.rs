@@ -17,7 +17,7 @@
 //! cellscan 93.5 s, 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 
 use cellscan_cloud::PointCloud;
-use cellscan_geom::{Iso3, Vec3, pose_difference};
+use cellscan_geom::{Iso3, Vec3, worst_relative_difference};
 use cellscan_io::{WriteOptions, write_cloud};
 use cellscan_recon::{ReconParams, ViewSet, reconstruct};
 use cellscan_sim::{PoseNoise, ViewPlan, builtin, simulate_views};
@@ -34,21 +34,10 @@ fn matrix(p: &Iso3) -> serde_json::Value {
     )
 }
 
+/// The worst relative pose (deg, mm) of `poses` against `truth`.
 fn worst(poses: &[Iso3], truth: &[Iso3]) -> (f64, f64) {
-    let mut w = (0.0f64, 0.0f64);
-    for i in 0..poses.len() {
-        for j in i + 1..poses.len() {
-            let d = pose_difference(
-                &(poses[i].inverse() * poses[j]),
-                &(truth[i].inverse() * truth[j]),
-            );
-            w = (
-                w.0.max(d.rotation_rad.to_degrees()),
-                w.1.max(d.translation_m * 1e3),
-            );
-        }
-    }
-    w
+    let d = worst_relative_difference(poses, truth);
+    (d.rotation_rad.to_degrees(), d.translation_m * 1e3)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

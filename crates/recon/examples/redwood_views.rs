@@ -12,7 +12,7 @@
 //! cargo run --release -p cellscan-recon --example redwood_views -- [--no-denoise] [VOXEL_M]
 //! ```
 
-use cellscan_geom::{Iso3, Vec3, pose_difference};
+use cellscan_geom::{Iso3, Vec3, worst_relative_difference};
 use cellscan_io::{DepthToCloudParams, depth_to_cloud, read_depth_image, read_intrinsics};
 use cellscan_recon::{ReconParams, ViewSet, reconstruct};
 use std::path::Path;
@@ -59,20 +59,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let result = reconstruct(&set, &p)?;
     let poses: Vec<Iso3> = result.views.iter().map(|v| v.world_from_camera).collect();
     let worst = |poses: &[Iso3]| {
-        let mut w = (0.0f64, 0.0f64);
-        for i in 0..poses.len() {
-            for j in i + 1..poses.len() {
-                let d = pose_difference(
-                    &(poses[i].inverse() * poses[j]),
-                    &(truth[i].inverse() * truth[j]),
-                );
-                w = (
-                    w.0.max(d.rotation_rad.to_degrees()),
-                    w.1.max(d.translation_m * 1e3),
-                );
-            }
-        }
-        w
+        let d = worst_relative_difference(poses, &truth);
+        (d.rotation_rad.to_degrees(), d.translation_m * 1e3)
     };
     let (s, r) = (worst(&starts), worst(&poses));
     println!(

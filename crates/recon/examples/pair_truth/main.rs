@@ -131,8 +131,9 @@ fn opts() -> Res<Opts> {
     Ok(o)
 }
 
-/// The views in their camera frames (preprocessed as `reconstruct` does) and their true poses.
-fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
+/// The simulated door-cell views: the 8-view accuracy test's (212 x 120) with `--small`, else the
+/// bench's 10, with `noise`, at noise seed `o.seed`.
+pub(crate) fn simulate(o: &Opts, noise: DepthNoise) -> Res<cellscan_sim::ViewSet> {
     let mut sim = builtin("door_cell")?;
     sim.arm.error = PoseNoise::default();
     sim.camera.noise = noise;
@@ -146,7 +147,12 @@ fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
         max_elevation_deg: 80.0,
         target_m: None,
     };
-    let simulated = simulate_views(&sim, o.seed)?;
+    Ok(simulate_views(&sim, o.seed)?)
+}
+
+/// The views in their camera frames (preprocessed as `reconstruct` does) and their true poses.
+fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
+    let simulated = simulate(o, noise)?;
     let truth = simulated
         .views
         .iter()

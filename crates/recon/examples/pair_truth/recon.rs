@@ -2,9 +2,8 @@
 
 use crate::{Opts, Res};
 use cellscan_cloud::PointCloud;
-use cellscan_geom::{Iso3, Vec3, pose_difference};
+use cellscan_geom::{Iso3, Vec3, pose_difference, worst_relative_difference};
 use cellscan_recon::ReconParams;
-use cellscan_sim::{PoseNoise, ViewPlan, builtin, simulate_views};
 use std::time::Instant;
 
 /// SplitMix64 with Box-Muller normals (the generator of the recon tests, for the same starts).
@@ -32,40 +31,15 @@ impl Rng {
 
 /// The worst relative pose (deg, mm) of `poses` against `truth`.
 fn worst(poses: &[Iso3], truth: &[Iso3]) -> (f64, f64) {
-    let mut w = (0.0f64, 0.0f64);
-    for i in 0..poses.len() {
-        for j in i + 1..poses.len() {
-            let d = pose_difference(
-                &(poses[i].inverse() * poses[j]),
-                &(truth[i].inverse() * truth[j]),
-            );
-            w = (
-                w.0.max(d.rotation_rad.to_degrees()),
-                w.1.max(d.translation_m * 1e3),
-            );
-        }
-    }
-    w
+    let d = worst_relative_difference(poses, truth);
+    (d.rotation_rad.to_degrees(), d.translation_m * 1e3)
 }
 
 /// The whole reconstruction with these cellscan ICP settings: the 8-view accuracy test's set-up
 /// (212 x 120 views, starts up to 3 deg / 10 mm off, noise seed `SEED`), or with the bench's views
 /// (`--recon` without `--small`: 10 views of 100k points, starts 2 deg / 5 mm off).
 pub(crate) fn recon(o: &Opts) -> Res<()> {
-    let mut sim = builtin("door_cell")?;
-    sim.arm.error = PoseNoise::default();
-    sim.camera.noise = o.noise;
-    if o.small {
-        sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
-    }
-    sim.plan = ViewPlan::Hemisphere {
-        count: if o.small { 8 } else { 10 },
-        radius_m: 0.35,
-        min_elevation_deg: 50.0,
-        max_elevation_deg: 80.0,
-        target_m: None,
-    };
-    let simulated = simulate_views(&sim, o.seed)?;
+    let simulated = crate::simulate(o, o.noise)?;
     let truth: Vec<Iso3> = simulated
         .views
         .iter()

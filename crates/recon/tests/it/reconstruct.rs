@@ -2,7 +2,7 @@
 //! from 6 poses the robot reports with 1° / 5 mm error (standard deviations).
 
 use cellscan_cloud::{KdTree, PointCloud, SpatialIndex};
-use cellscan_geom::{Iso3, pose_difference};
+use cellscan_geom::{Iso3, pose_difference, worst_relative_difference};
 use cellscan_recon::{EdgeStatus, ReconParams, ViewSet, reconstruct};
 use cellscan_sim::{Mount, PoseNoise, Simulation, ViewPlan, builtin, simulate_views};
 
@@ -44,20 +44,8 @@ pub fn view_set(set: &cellscan_sim::ViewSet) -> (ViewSet, Vec<Iso3>) {
 
 /// Largest error over all pairs of the relative poses `T_i⁻¹ T_j`: (degrees, mm).
 pub fn relative_errors(poses: &[Iso3], truth: &[Iso3]) -> (f64, f64) {
-    let mut worst = (0.0f64, 0.0f64);
-    for i in 0..poses.len() {
-        for j in i + 1..poses.len() {
-            let d = pose_difference(
-                &(poses[i].inverse() * poses[j]),
-                &(truth[i].inverse() * truth[j]),
-            );
-            worst = (
-                worst.0.max(d.rotation_rad.to_degrees()),
-                worst.1.max(d.translation_m * 1e3),
-            );
-        }
-    }
-    worst
+    let d = worst_relative_difference(poses, truth);
+    (d.rotation_rad.to_degrees(), d.translation_m * 1e3)
 }
 
 /// Median point-to-plane distance (mm) from `model` to the true surface sampled by `truth` (with
