@@ -44,6 +44,9 @@ pub fn write_atomic(
     ));
     let result = (|| {
         let file = std::fs::File::create(&tmp)?;
+        // Held until the process ends or the file is renamed, so a sweep can tell a live writer
+        // from a dead one whose process id was reused; a file system without locks goes without.
+        let _ = file.lock();
         let mut w = BufWriter::with_capacity(1 << 20, file);
         fill(&mut w)?;
         w.flush()?;
@@ -92,10 +95,21 @@ fn is_running(pid: u32) -> bool {
     cfg!(target_os = "linux") && Path::new("/proc").join(pid.to_string()).exists()
 }
 
+/// Whether the temporary file at `path` is still being written: its writer's process is running
+/// and still holds the file's lock. A running process id alone is not enough: a killed writer's
+/// id is soon reused, by a process or (`/proc/<tid>` exists for them too) a thread. A file that
+/// cannot be opened or locked for another reason counts as written, so it is kept.
+fn is_being_written(path: &Path, name: &OsStr) -> bool {
+    if !writer_pid(name).is_some_and(is_running) {
+        return false;
+    }
+    !matches!(std::fs::File::open(path).map(|f| f.try_lock()), Ok(Ok(())))
+}
+
 /// Removes every [`write_atomic`] temporary file under `dir` (its sub-folders too, symbolic links
 /// not followed) whose writer is no longer running, and returns how many went. On Linux the
-/// temporaries of running processes are left alone; elsewhere call it only when no other process
-/// writes under `dir`.
+/// temporaries that running writers still hold are left alone; elsewhere call it only when no
+/// other process writes under `dir`.
 ///
 /// # Errors
 /// [`Error::Io`] when a folder cannot be listed or a temporary file cannot be removed.
@@ -112,7 +126,7 @@ pub fn remove_temporaries(dir: &Path) -> Result<usize, Error> {
                 todo.push(path);
             } else if kind.is_file()
                 && is_temporary(&entry.file_name())
-                && !writer_pid(&entry.file_name()).is_some_and(is_running)
+                && !is_being_written(&path, &entry.file_name())
             {
                 match std::fs::remove_file(&path) {
                     Ok(()) => removed += 1,
@@ -190,10 +204,16 @@ mod tests {
         std::fs::write(sub.join(".v0.ply.tmp-3999999999-3"), "half").unwrap();
         std::fs::write(sub.join("v0.ply"), "whole").unwrap();
         std::fs::write(sub.join(".hidden"), "mine").unwrap();
-        // A temporary of a running writer (this process) stays, on Linux.
+        // A temporary of a running writer (this process) that holds it stays, on Linux; one that
+        // names a running process but is not held is a dead writer's whose id was reused.
         let live = format!(".v1.ply.tmp-{}-0", std::process::id());
-        std::fs::write(sub.join(&live), "being written").unwrap();
-        assert_eq!(remove_temporaries(dir.path()).unwrap(), 2);
+        let held = std::fs::File::create(sub.join(&live)).unwrap();
+        held.lock().unwrap();
+        let reused = format!(".v2.ply.tmp-{}-0", std::process::id());
+        std::fs::write(sub.join(&reused), "half").unwrap();
+        assert_eq!(remove_temporaries(dir.path()).unwrap(), 3);
+        assert!(!sub.join(&reused).exists());
+        drop(held);
         if cfg!(target_os = "linux") {
             std::fs::remove_file(sub.join(&live)).unwrap();
         }

@@ -5,13 +5,34 @@
 //! child's watcher thread reads end-of-file and the child exits at once: no orphaned verb goes on
 //! writing into a job folder that the next `cellscan run` is resuming. Without `libc`: no signal
 //! handler and no `prctl`, only a pipe, which works whatever killed the runner.
+//!
+//! "At once" still takes the child a moment, and a runner started right after the kill could
+//! sweep the folder while the orphan is writing its last temporary file. So each child also holds
+//! the job's stage lock (`<output>/.cellscan/stage.lock`) while it lives, and a runner waits for
+//! that lock before it sweeps.
 
 use anyhow::{Context, Result};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
 /// Set in a child's environment by the runner: its stdin is the runner's lifeline.
 const LIFELINE: &str = "CELLSCAN_RUNNER_LIFELINE";
+
+/// Set in a child's environment by the runner: the stage lock file the child holds while it lives.
+const STAGE_LOCK: &str = "CELLSCAN_STAGE_LOCK";
+
+/// The stage lock of this process, held until it exits.
+static HELD_STAGE_LOCK: OnceLock<std::fs::File> = OnceLock::new();
+
+/// How long a runner waits for an orphaned stage of a killed run to exit before it goes on.
+const ORPHAN_WAIT: Duration = Duration::from_secs(10);
+
+/// The stage lock file of the job writing into `output`.
+fn stage_lock_path(output: &Path) -> PathBuf {
+    output.join(".cellscan").join("stage.lock")
+}
 
 /// The exit code of a child whose runner died (as a shell reports a SIGINT).
 const ORPHANED: i32 = 130;
@@ -21,6 +42,14 @@ const ORPHANED: i32 = 130;
 pub fn exit_with_runner() {
     if std::env::var_os(LIFELINE).is_none() {
         return;
+    }
+    if let Some(path) = std::env::var_os(STAGE_LOCK) {
+        // Best effort: without the lock a runner's sweep only loses the wait for this child.
+        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path)
+            && file.try_lock().is_ok()
+        {
+            let _ = HELD_STAGE_LOCK.set(file);
+        }
     }
     let _ = std::thread::Builder::new()
         .name("runner-lifeline".into())
@@ -32,14 +61,44 @@ pub fn exit_with_runner() {
         });
 }
 
-/// Runs `exe args` to the end as a child tied to this process, its output captured.
+/// Waits until no stage of an earlier run writes into `output` any more (an orphan of a killed
+/// runner exits within moments), at most [`ORPHAN_WAIT`]; returns whether none does. Call it
+/// holding the output folder's run lock, so that no new stage starts meanwhile.
+///
+/// # Errors
+/// The stage lock file cannot be created.
+pub fn wait_for_orphans(output: &Path) -> Result<bool> {
+    let path = stage_lock_path(output);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let begun = Instant::now();
+    loop {
+        match file.try_lock() {
+            Ok(()) => return Ok(true),
+            Err(std::fs::TryLockError::WouldBlock) if begun.elapsed() < ORPHAN_WAIT => {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            // A file system without locks: nothing to wait for.
+            Err(std::fs::TryLockError::Error(_)) => return Ok(true),
+            Err(std::fs::TryLockError::WouldBlock) => return Ok(false),
+        }
+    }
+}
+
+/// Runs `exe args` to the end as a child tied to this process and to the job writing into
+/// `output` (it holds the job's stage lock), its output captured.
 ///
 /// # Errors
 /// The child cannot be started or waited for.
-pub fn run_tied(exe: &Path, args: &[String]) -> Result<Output> {
+pub fn run_tied(exe: &Path, args: &[String], output: &Path) -> Result<Output> {
     let mut child = Command::new(exe)
         .args(args)
         .env(LIFELINE, "1")
+        .env(STAGE_LOCK, stage_lock_path(output))
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

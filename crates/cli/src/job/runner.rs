@@ -8,7 +8,7 @@
 //! ([`super::child`]); one run at a time holds the output folder (`.cellscan/lock`), and it
 //! sweeps the temporary files a killed writer left before it starts.
 
-use super::child::run_tied;
+use super::child::{run_tied, wait_for_orphans};
 use super::file::Job;
 use super::plan::{STAGES, plan};
 use super::progress::{StageProgress, progress_path};
@@ -91,6 +91,9 @@ pub fn run_job(job: &Job, opts: RunOptions) -> Result<Vec<StageOutcome>> {
     let _lock = lock_output(&job.output)?;
     let mut log = Log::open(&job.output)?;
     log.line(&format!("== cellscan run {}", job.file.display()));
+    if !wait_for_orphans(&job.output)? {
+        log.line("-- a stage of an earlier run is still writing; its temporary files are kept");
+    }
     // Leftovers of writers killed mid-write: hidden, never taken for outputs, but not kept either.
     match cellscan_io::remove_temporaries(&job.output) {
         Ok(0) => {}
@@ -217,7 +220,8 @@ fn run_stage(
             continue;
         }
         log.line(&format!("-- {}: {}", stage.name, quoted(cmd)));
-        let out = run_tied(exe, cmd).with_context(|| format!("stage `{}`", stage.name))?;
+        let out =
+            run_tied(exe, cmd, &job.output).with_context(|| format!("stage `{}`", stage.name))?;
         let (stdout, stderr) = (
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr),

@@ -467,3 +467,32 @@ fn a_second_run_on_the_same_folder_is_refused() {
         stderr(&third)
     );
 }
+
+/// A stage of a killed run takes a moment to notice that its runner is gone: a run started at
+/// once waits for it before sweeping, so the temporary file it was writing goes too.
+#[test]
+fn an_orphaned_stage_is_waited_for_before_the_sweep() {
+    let job = job_copy("orphan");
+    let out = fixture().join("orphan_out");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(out.join(".cellscan")).unwrap();
+    std::fs::create_dir_all(out.join("paint")).unwrap();
+    // The orphan, played by this process: it holds the stage lock and its temporary file, and
+    // exits (lets both go, the file left behind) a little after the new run has started.
+    let stage_lock = std::fs::File::create(out.join(".cellscan/stage.lock")).unwrap();
+    stage_lock.lock().unwrap();
+    let temporary = out.join(format!("paint/.path.json.tmp-{}-0", std::process::id()));
+    let writing = std::fs::File::create(&temporary).unwrap();
+    writing.lock().unwrap();
+    let orphan = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(400));
+        drop(writing);
+        drop(stage_lock);
+    });
+    let run = cellscan(&["run", job.to_str().unwrap()]);
+    orphan.join().unwrap();
+    assert!(run.status.success(), "{}", stderr(&run));
+    assert!(!temporary.exists(), "the orphan's temporary file was swept");
+    let log = std::fs::read_to_string(out.join("cellscan.log")).unwrap();
+    assert!(log.contains("removed 1 temporary files"), "{log}");
+}
