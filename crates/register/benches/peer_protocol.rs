@@ -6,6 +6,7 @@
 //! The classic methods stop on small_gicp's step criteria (0.1°, 1e-3 mm) or Open3D's relative change
 //! (1e-6), whichever comes first; cellscan ICP uses its own per-stage tolerances (`--coarse-tol`,
 //! `--fine-tol`; `--kappa`, `--fine symmetric|frozen|p2plane|gicp`, `--border R|off` select variants,
+//! `--denoise X|--no-denoise` and `--model-knn K|off` set the finest stage's projections,
 //! `--low-noise` starts from [`CellscanParams::low_noise`] instead of the default, `--from-gt` starts
 //! every method at the truth).
 
@@ -152,6 +153,19 @@ fn main() -> Res<()> {
             })
         };
         let (tp, sp) = (pyramid(&tc, &tf2)?, pyramid(&sc, &sf2)?);
+        // Step 4b's plane fits of a scan against a model are preprocessing too (not timed here;
+        // `--time-model-fit` leaves them to the first timed run).
+        if let Some(k) = base
+            .model_knn
+            .filter(|_| !args.iter().any(|a| a == "--time-model-fit"))
+        {
+            let t0 = Instant::now();
+            sp.levels[1].model_fit(k)?;
+            eprintln!(
+                "{label}: source plane fits (k = {k}) {:.1} ms",
+                t0.elapsed().as_secs_f64() * 1e3
+            );
+        }
         eprintln!(
             "{label}: finest noise (mm, growth, one-sided > 0.3) target {:?} source {:?}",
             noise(&tp.levels[1].denoised),
@@ -200,7 +214,8 @@ fn main() -> Res<()> {
                 denoise_min_noise: if args.iter().any(|a| a == "--no-denoise") {
                     None
                 } else {
-                    defaults.denoise_min_noise
+                    flag("--denoise")
+                        .map_or(Ok(defaults.denoise_min_noise), |s| s.parse().map(Some))?
                 },
                 fine_residual: match flag("--fine").as_deref() {
                     Some("p2plane") => FineResidual::PointToPlane,
@@ -208,6 +223,11 @@ fn main() -> Res<()> {
                     Some("symmetric") => FineResidual::Symmetric,
                     Some("frozen") => FineResidual::FrozenSymmetric,
                     _ => defaults.fine_residual,
+                },
+                model_knn: match flag("--model-knn").as_deref() {
+                    None => defaults.model_knn,
+                    Some("off") => None,
+                    Some(s) => Some(s.parse()?),
                 },
                 border_ratio: match flag("--border").as_deref() {
                     None => defaults.border_ratio,

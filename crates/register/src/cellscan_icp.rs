@@ -1,15 +1,15 @@
 //! cellscan ICP, the default method; its equations and the measured comparison are in the docs of
 //! [`CellscanParams`] (`cellscan_icp.md`).
 
+use crate::cellscan_fine::{finest_clouds, target_border};
 use crate::cellscan_stage::{Stage, fine_needs};
 use crate::clouds::{NORMALS, Needs};
 use crate::correspondence::quantile;
-use crate::multi_scale::{Level, PrepareParams, Prepared, Pyramid, PyramidParams};
+use crate::multi_scale::{PrepareParams, Prepared, Pyramid, PyramidParams};
 use crate::validate::check_inputs;
-use crate::{Denoised, Error, RegistrationResult, StopReason};
+use crate::{Error, RegistrationResult, StopReason};
 use cellscan_cloud::{KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, pose_difference};
-use std::borrow::Cow;
 
 /// The attributes cellscan ICP reads from prepared clouds (it estimates them itself in [`align_cellscan`]).
 pub(crate) const NEEDS: Needs = Needs {
@@ -50,10 +50,15 @@ pub struct CellscanParams {
     pub fine_tolerance: f64,
     /// Denoising of the finest stage: when both clouds' noise across the surface (estimated from the
     /// moves of step 4a) exceeds this many finest voxels, both are projected onto their local planes.
-    /// Default `None` (never); [`CellscanParams::low_noise`] `Some(0.1)`.
+    /// Default `Some(0.1)`; `None`: never (nor step 4b).
     pub denoise_min_noise: Option<f64>,
-    /// ... and when on both the moves are noise, not curvature: [`Denoised::growth`] below this. Default 1.5.
+    /// ... and when on both the moves are noise, not curvature: [`crate::Denoised::growth`] below this. Default 1.5.
     pub denoise_max_growth: f64,
+    /// A scan against a model (step 4b of `cellscan_icp.md`): when the target is noise-free (its
+    /// noise at most [`CellscanParams::denoise_min_noise`] voxels) and the source noisy, the finest
+    /// stage runs on the source projected onto the planes fitted to this many of its nearest
+    /// neighbours (normals from the same fits). Default `Some(40)`; `None`: the level's source.
+    pub model_knn: Option<usize>,
     /// How normals are estimated at each level.
     pub prepare: PrepareParams,
     /// The residual of the finest level. Default [`FineResidual::Symmetric`].
@@ -91,14 +96,18 @@ impl Default for CellscanParams {
             dist_factor: 3.0,
             kernel_kappa: 3.0,
             fine_kernel_kappa: Some(3.0),
-            denoise_min_noise: None,
+            denoise_min_noise: Some(0.1),
             denoise_max_growth: 1.5,
+            model_knn: Some(40),
             kernel_floor: 0.5,
             min_level_points: 200,
             max_iterations: 30,
             coarse_tolerance: 1e-2,
             fine_tolerance: 1e-3,
-            prepare: PrepareParams::default(),
+            prepare: PrepareParams {
+                denoise_finest: true,
+                ..PrepareParams::default()
+            },
             fine_residual: FineResidual::Symmetric,
             border_ratio: Some(0.3),
             anderson_depth: 5,
@@ -116,12 +125,10 @@ impl CellscanParams {
         Self {
             fine_kernel_kappa: None,
             border_ratio: None,
-            denoise_min_noise: Some(0.1),
             fine_residual: FineResidual::FrozenSymmetric,
             prepare: PrepareParams {
                 finest_knn: Some(40),
-                denoise_finest: true,
-                ..PrepareParams::default()
+                ..Self::default().prepare
             },
             ..Self::default()
         }
@@ -175,8 +182,8 @@ pub fn align_cellscan_pyramids(
     let bound = params
         .max_dist_m
         .unwrap_or_else(|| local.max(rms_radius_m(&s0.prepared.cloud)));
-    let denoised = denoised_finest(target, source, params)?;
-    let fine = denoised.as_ref().map(|(t, s)| (&t.prepared, &s.prepared));
+    let fine_clouds = finest_clouds(target, source, params)?;
+    let fine = fine_clouds.pair(target);
     let border = target_border(target, params);
     let fine = Fine {
         clouds: fine,
@@ -225,55 +232,6 @@ pub fn align_cellscan_pyramids(
 struct Fine<'a> {
     clouds: Option<(&'a Prepared, &'a Prepared)>,
     excluded: Option<&'a [bool]>,
-}
-
-/// Both finest levels projected onto their local planes when both are noisy (see
-/// [`CellscanParams::denoise_min_noise`]), else `None`.
-#[allow(clippy::type_complexity)]
-fn denoised_finest<'a>(
-    target: &'a Pyramid,
-    source: &'a Pyramid,
-    params: &CellscanParams,
-) -> Result<Option<(Cow<'a, Denoised>, Cow<'a, Denoised>)>, Error> {
-    let (Some(min), Some(t), Some(s)) =
-        (params.denoise_min_noise, target.finest(), source.finest())
-    else {
-        return Ok(None);
-    };
-    let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
-    let v = t.voxel_m.max(s.voxel_m);
-    let of = |l: &'a Level| -> Result<Cow<'a, Denoised>, Error> {
-        match &l.denoised {
-            Some(d) => Ok(Cow::Borrowed(d)),
-            None => Denoised::new(&l.prepared, k).map(Cow::Owned),
-        }
-    };
-    let (tr, sr) = rayon::join(|| of(t), || of(s));
-    let (tp, sp) = (tr?, sr?);
-    let noisy = |d: &Denoised| d.noise_m > min * v && d.growth < params.denoise_max_growth;
-    // A noise-free cloud (a CAD model) is left alone: projecting only one side would shift it by the
-    // curvature bias of the plane fit, which the other side does not share.
-    Ok((noisy(&tp) && noisy(&sp) && v > 0.0).then_some((tp, sp)))
-}
-
-/// At most this fraction of a target may be border for the border test to be used: beyond it the
-/// neighbourhoods are too large against the cloud (or too curved) to single out its edges (PCL's
-/// sparse bunny: 34 % of its 361 points; simulated depth views and the panel: 3-14 %).
-const MAX_BORDER_FRACTION: f64 = 0.25;
-
-/// The target's finest-level border points (one-sidedness above [`CellscanParams::border_ratio`]),
-/// from its [`Level::denoised`] analysis when the pyramid has one, else measured once per level; `None` when
-/// off, or when more than [`MAX_BORDER_FRACTION`] of the points would be border.
-fn target_border(target: &Pyramid, params: &CellscanParams) -> Option<Vec<bool>> {
-    let (r, t) = (params.border_ratio?, target.finest()?);
-    let k = params.prepare.finest_knn.unwrap_or(params.prepare.knn);
-    let mask: Vec<bool> = t
-        .one_sidedness(k)
-        .iter()
-        .map(|&x| f64::from(x) > r)
-        .collect();
-    let border = mask.iter().filter(|&&b| b).count();
-    (border as f64 <= MAX_BORDER_FRACTION * mask.len() as f64).then_some(mask)
 }
 
 /// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`; `fine` replaces

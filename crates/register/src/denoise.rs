@@ -4,8 +4,10 @@
 
 use crate::correspondence::quantile;
 use crate::{Error, Prepared};
-use cellscan_cloud::SpatialIndex;
+use cellscan_cloud::{Neighbor, SpatialIndex};
 use cellscan_filter::{MeanFilterMode, MeanFilterParams, Neighborhood, mean_filter};
+use cellscan_geom::{Mat3, Point3f, Vec3, Vec3f};
+use rayon::prelude::*;
 
 /// A cloud's points projected onto their local planes, with the noise that removed.
 #[derive(Debug, Clone)]
@@ -106,11 +108,87 @@ pub(crate) fn along_normal(prepared: &Prepared, k: usize) -> Result<(Prepared, f
     Ok((Prepared::new(cloud)?, sigma))
 }
 
+/// A prepared cloud (normals needed) with every point projected onto the plane fitted to its `k`
+/// nearest neighbours (`p ← p + n nᵀ (c − p)`, `c` their centroid, `n` the smallest eigenvector of
+/// their covariance, signed as the point's normal), its normals replaced by those fits' normals, and
+/// its index rebuilt: one `k`-nearest search per point for both. A point whose neighbours do not
+/// define a plane (fewer than 3, or collinear) is kept with its normal.
+///
+/// # Errors
+/// [`Error::MissingAttribute`] without source normals; [`Error::Cloud`] when the index fails.
+pub(crate) fn project_onto_fits(prepared: &Prepared, k: usize) -> Result<Prepared, Error> {
+    let cloud = &prepared.cloud;
+    let Some(normals) = cloud.normals.as_deref().filter(|n| n.len() == cloud.len()) else {
+        return Err(Error::MissingAttribute {
+            cloud: "source",
+            attribute: "normals",
+        });
+    };
+    let k = k.min(cloud.len()).max(1);
+    let fits: Vec<(Point3f, Vec3f)> = (0..cloud.len())
+        .into_par_iter()
+        .map_init(Vec::new, |out, i| {
+            let (p, n0) = (&cloud.positions[i], normals[i]);
+            prepared.index.knn_within(p, k, f32::INFINITY, out);
+            plane_fit(&cloud.positions, out)
+                .map(|(c, n)| {
+                    let n = if n.dot(&n0.cast::<f64>()) < 0.0 {
+                        -n
+                    } else {
+                        n
+                    };
+                    let q = p.coords.cast::<f64>();
+                    let q = q + n * n.dot(&(c - q));
+                    (Point3f::from(q.cast::<f32>()), n.cast::<f32>())
+                })
+                .unwrap_or((*p, n0))
+        })
+        .collect();
+    let mut out = cloud.clone();
+    (out.positions, out.normals) = {
+        let (p, n): (Vec<_>, Vec<_>) = fits.into_iter().unzip();
+        (p, Some(n))
+    };
+    Prepared::new(out)
+}
+
+/// The centroid and unit normal of the neighbours `nb` of `points` (`None`: fewer than 3, or no
+/// plane: the two smallest spreads within 1e-6 of each other and of zero).
+fn plane_fit(points: &[Point3f], nb: &[Neighbor]) -> Option<(Vec3, Vec3)> {
+    if nb.len() < 3 {
+        return None;
+    }
+    let m = nb.len() as f64;
+    let c = nb
+        .iter()
+        .map(|n| points[n.index as usize].coords.cast::<f64>())
+        .sum::<Vec3>()
+        / m;
+    let cov = nb
+        .iter()
+        .map(|n| {
+            let d = points[n.index as usize].coords.cast::<f64>() - c;
+            d * d.transpose()
+        })
+        .sum::<Mat3>()
+        / m;
+    let e = cov.symmetric_eigen();
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
+    let (l0, l1) = (e.eigenvalues[order[0]], e.eigenvalues[order[1]]);
+    // A line (or a point) has no plane: its two smallest spreads vanish together.
+    if l1 <= 1e-6 * e.eigenvalues[order[2]].max(f64::MIN_POSITIVE) || !l0.is_finite() {
+        return None;
+    }
+    let n = e.eigenvectors.column(order[0]).into_owned();
+    let norm = n.norm();
+    (norm > 0.0).then(|| (c, n / norm))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use cellscan_cloud::{Attributes, PointCloud};
-    use cellscan_geom::Point3f;
 
     /// A 60 × 60 grid on z = 0 with 1 mm spacing, z with seeded Gaussian noise of σ = `amp`.
     fn plane(amp: f32) -> Prepared {
@@ -185,5 +263,39 @@ mod tests {
             across += (a.z - b.z).abs();
         }
         assert!(along < 0.2 * across, "{along} vs {across}");
+    }
+
+    #[test]
+    fn plane_fits_remove_the_noise_and_steady_the_normals() {
+        let noisy = plane(5e-4);
+        let fit = project_onto_fits(&noisy, 40).unwrap();
+        assert_eq!(fit.cloud.len(), noisy.cloud.len());
+        let rms = |p: &Prepared| {
+            (p.cloud.positions.iter().map(|q| q.z * q.z).sum::<f32>() / 3600.0).sqrt()
+        };
+        assert!(
+            rms(&fit) < 0.3 * rms(&noisy),
+            "{} vs {}",
+            rms(&fit),
+            rms(&noisy)
+        );
+        // The 40-point fits tilt less than the 20-point normals, and keep their side.
+        let tilt = |p: &Prepared| {
+            let n = p.cloud.normals.as_deref().unwrap();
+            n.iter().map(|n| n.z.abs().min(1.0).acos()).sum::<f32>() / n.len() as f32
+        };
+        assert!(
+            tilt(&fit) < 0.8 * tilt(&noisy),
+            "{} vs {}",
+            tilt(&fit),
+            tilt(&noisy)
+        );
+        let (a, b) = (noisy.cloud.normals.unwrap(), fit.cloud.normals.unwrap());
+        assert!(a.iter().zip(&b).all(|(a, b)| a.dot(b) > 0.0));
+        let bare = Prepared::new(PointCloud::from_positions(noisy.cloud.positions)).unwrap();
+        assert!(matches!(
+            project_onto_fits(&bare, 40),
+            Err(Error::MissingAttribute { .. })
+        ));
     }
 }

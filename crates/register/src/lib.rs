@@ -16,6 +16,7 @@ mod align;
 mod anderson;
 mod annealed;
 mod border;
+mod cellscan_fine;
 mod cellscan_icp;
 mod cellscan_stage;
 mod checker;

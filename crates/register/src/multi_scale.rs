@@ -106,6 +106,8 @@ pub struct Level {
     /// once per view is the target of many pairs (multi-view reconstruction), and the border test
     /// of cellscan ICP's finest stage would otherwise redo the k-nearest search for each of them.
     one_sided: OnceLock<(usize, Vec<f32>)>,
+    /// The points projected onto `k`-neighbour plane fits, made on first use ([`Level::model_fit`]).
+    model_fit: OnceLock<(usize, Prepared)>,
 }
 
 impl Level {
@@ -116,6 +118,31 @@ impl Level {
             prepared,
             denoised,
             one_sided: OnceLock::new(),
+            model_fit: OnceLock::new(),
+        }
+    }
+
+    /// The level's points projected onto the planes fitted to their `k` nearest neighbours, normals
+    /// from the same fits: what cellscan ICP's finest stage runs on for a noisy scan against a
+    /// noise-free model (step 4b of `cellscan_icp.md`). Made on first use and kept for this `k` (a scan
+    /// registered to several models, or preprocessing done ahead of the registration).
+    ///
+    /// # Errors
+    /// [`Error::MissingAttribute`] without normals; [`Error::Cloud`] when the index fails.
+    pub fn model_fit(&self, k: usize) -> Result<std::borrow::Cow<'_, Prepared>, Error> {
+        loop {
+            match self.model_fit.get() {
+                Some((kept_k, p)) if *kept_k == k => return Ok(std::borrow::Cow::Borrowed(p)),
+                Some(_) => {
+                    let p = crate::denoise::project_onto_fits(&self.prepared, k)?;
+                    return Ok(std::borrow::Cow::Owned(p));
+                }
+                None => {
+                    let p = crate::denoise::project_onto_fits(&self.prepared, k)?;
+                    // Another thread may have set it first: then that one is read back.
+                    let _ = self.model_fit.set((k, p));
+                }
+            }
         }
     }
 
