@@ -16,7 +16,7 @@ pub struct PrepareParams {
     /// Neighbours per estimate (the point included; capped at the cloud size). Default 20.
     pub knn: usize,
     /// Neighbours per estimate on the finest level of a [`Pyramid`] (`None`: `knn`). Default `None`;
-    /// cellscan ICP's default is 40: a wider plane fit there averages the points' noise out of the normals.
+    /// [`crate::CellscanParams::low_noise`] 40: a wider plane fit there averages the points' noise out of the normals.
     pub finest_knn: Option<usize>,
     /// Also keep the finest level of a [`Pyramid`] projected onto its local planes
     /// ([`Level::denoised`], cellscan ICP's finest stage). Default `false`; cellscan ICP's default `true`.
