@@ -14,10 +14,15 @@ use cellscan_geom::Point3f;
 /// The wider bound of the second search, in correspondence bounds.
 const FAR: f32 = 4.0;
 
-/// Each source point's last query position and clearance (0: matched, or not yet searched).
+/// No nearest target point known (the entry of [`Clearance::entries_mut`]'s second slice).
+pub(crate) const NO_MATCH: u32 = u32::MAX;
+
+/// Each source point's last query position and clearance (0: matched, or not yet searched), and its
+/// last nearest target point.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Clearance {
     points: Vec<(Point3f, f32)>,
+    last: Vec<u32>,
 }
 
 impl Clearance {
@@ -25,6 +30,7 @@ impl Clearance {
     pub(crate) fn new(n: usize) -> Self {
         Self {
             points: vec![(Point3f::origin(), 0.0); n],
+            last: vec![NO_MATCH; n],
         }
     }
 
@@ -33,9 +39,31 @@ impl Clearance {
         self.points.len()
     }
 
-    /// The per-point entries, to be read and updated by [`Clearance::skip`] and [`Clearance::record`].
-    pub(crate) fn entries_mut(&mut self) -> &mut [(Point3f, f32)] {
-        &mut self.points
+    /// The per-point entries, to be read and updated by [`skip`] and [`record`], and each point's
+    /// last nearest target point (for [`bound_from_last`]).
+    pub(crate) fn entries_mut(&mut self) -> (&mut [(Point3f, f32)], &mut [u32]) {
+        (&mut self.points, &mut self.last)
+    }
+}
+
+/// The search bound of a point queried at `q` whose last nearest target point `y` is now `d` away:
+/// its nearest target point is at most `d` away, so a search within `min(d, max_dist)` (rounded up by
+/// two `f32` steps, so that `y` itself passes the index's `f32` test) finds what a search within
+/// `max_dist` finds, the same point and distance, and the index can prune with the tighter bound
+/// from the start. `max_dist` when there is no `y`.
+#[inline]
+pub(crate) fn bound_from_last(q: &Point3f, y: Option<&Point3f>, max_dist: f32) -> f32 {
+    let Some(y) = y else {
+        return max_dist;
+    };
+    let d = q - y;
+    // As the indices compute it: `(dx² + dy²) + dz²` in `f32`.
+    let d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
+    let r = d2.sqrt().next_up().next_up();
+    if r.is_finite() && r < max_dist {
+        r
+    } else {
+        max_dist
     }
 }
 

@@ -91,7 +91,8 @@ pub fn associate<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
 }
 
 /// [`associate`], skipping the source points that `clearance` (kept across the calls of one ICP
-/// run, one entry per source point) shows cannot have a match: the same pairs.
+/// run, one entry per source point) shows cannot have a match, and searching the others within the
+/// distance of their last nearest target point ([`clearance::bound_from_last`]): the same pairs.
 pub(crate) fn associate_with<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     clouds: &Clouds<'_>,
     target_search: &S,
@@ -106,14 +107,21 @@ pub(crate) fn associate_with<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     let check_normals =
         min_cos.is_some() && !clouds.source_normals.is_empty() && !clouds.target_normals.is_empty();
     let mutual = if params.mutual { source_search } else { None };
-    let pair_of = |(i, p): (usize, &Point3f), entry: Option<&mut (Point3f, f32)>| {
+    let pair_of = |(i, p): (usize, &Point3f), entry: Option<(&mut (Point3f, f32), &mut u32)>| {
         let q = (estimate.target_from_source * p.cast::<f64>()).cast::<f32>();
         let (j, d2) = match entry {
-            Some(e) => {
+            Some((e, last)) => {
                 if clearance::skip(e, &q, max_dist) {
+                    *last = clearance::NO_MATCH;
                     return None;
                 }
-                let found = target_search.nearest_within(&q, max_dist);
+                let y = clouds.target.positions.get(*last as usize);
+                let bound = clearance::bound_from_last(&q, y, max_dist);
+                let found = match target_search.nearest_within(&q, bound) {
+                    None if bound < max_dist => target_search.nearest_within(&q, max_dist),
+                    found => found,
+                };
+                *last = found.map_or(clearance::NO_MATCH, |(j, _)| j);
                 let wider = |far| target_search.nearest_within(&q, far).map(|(_, d2)| d2);
                 clearance::record(e, q, found.is_some(), wider, max_dist);
                 found?
@@ -147,19 +155,19 @@ pub(crate) fn associate_with<S: CorrespondenceSearch, Q: CorrespondenceSearch>(
     let sequential = positions.len() < SEQUENTIAL_BELOW;
     let mut pairs: Vec<Pair> = match clearance {
         Some(c) if c.len() == positions.len() => {
-            let entries = c.entries_mut();
+            let (entries, last) = c.entries_mut();
             if sequential {
                 positions
                     .iter()
                     .enumerate()
-                    .zip(entries.iter_mut())
+                    .zip(entries.iter_mut().zip(last.iter_mut()))
                     .filter_map(|(ip, e)| pair_of(ip, Some(e)))
                     .collect()
             } else {
                 positions
                     .par_iter()
                     .enumerate()
-                    .zip(entries.par_iter_mut())
+                    .zip(entries.par_iter_mut().zip(last.par_iter_mut()))
                     .filter_map(|(ip, e)| pair_of(ip, Some(e)))
                     .collect()
             }
