@@ -115,6 +115,31 @@ fn kiddo_queries(tree: &Kiddo, queries: &[Point3f]) -> u64 {
     sum
 }
 
+/// k nearest of every 4th query (k = 20, as normals and ICP preparation ask).
+const KNN_K: usize = 20;
+
+fn ours_knn(tree: &KdTree, queries: &[Point3f]) -> u64 {
+    let (mut sum, mut out) = (0u64, Vec::new());
+    for q in queries.iter().step_by(4) {
+        tree.knn_within(q, KNN_K, f32::INFINITY, &mut out);
+        sum += out.iter().map(|n| u64::from(n.index)).sum::<u64>();
+    }
+    sum
+}
+
+fn kiddo_knn(tree: &Kiddo, queries: &[Point3f]) -> u64 {
+    let k = std::num::NonZeroUsize::new(KNN_K).expect("k > 0");
+    let mut sum = 0u64;
+    for q in queries.iter().step_by(4) {
+        let r = tree
+            .query(&[q.x, q.y, q.z])
+            .nearest_n::<SquaredEuclidean<f32>>(k)
+            .execute();
+        sum += r.iter().map(|n| u64::from(n.item)).sum::<u64>();
+    }
+    sum
+}
+
 fn build_kiddo(arrays: &[[f32; 3]]) -> Kiddo {
     Kiddo::new_from_slice(arrays).expect("kiddo builds the benchmark cloud")
 }
@@ -222,6 +247,11 @@ fn ratios() {
         "1M nearest, random order",
         &|| time(|| ours_queries(&ours, &d.random, f32::INFINITY)),
         &|| time(|| kiddo_queries(&theirs, &d.random)),
+    );
+    run(
+        "250k x 20 nearest, scan",
+        &|| time(|| ours_knn(&ours, &d.scan)),
+        &|| time(|| kiddo_knn(&theirs, &d.scan)),
     );
     println!("\nours (KdTree) vs kiddo 6 ImmutableKdTree, interleaved, median of 5:");
     println!(

@@ -161,7 +161,9 @@ impl Ord for Ranked {
 /// max-heap, so `k` close to the cloud size stays `O(n log k)`.
 pub(crate) struct Knn<'a> {
     k: usize,
-    max_sq: f32,
+    /// The bound while fewer than `k` are kept, then the `k`-th distance: asked for every
+    /// candidate of every leaf, so kept here rather than looked up.
+    worst: f32,
     out: &'a mut Vec<Neighbor>,
     heap: Option<BinaryHeap<Ranked>>,
 }
@@ -173,7 +175,7 @@ impl<'a> Knn<'a> {
         let heap = (k > KNN_SORTED_MAX).then(BinaryHeap::new);
         Self {
             k,
-            max_sq,
+            worst: max_sq,
             out,
             heap,
         }
@@ -191,11 +193,7 @@ impl<'a> Knn<'a> {
 impl Collector for Knn<'_> {
     #[inline(always)]
     fn worst(&self) -> f32 {
-        match &self.heap {
-            None if self.out.len() == self.k => self.out[self.k - 1].dist_sq,
-            Some(h) if h.len() == self.k => h.peek().map_or(self.max_sq, |r| r.0.dist_sq),
-            _ => self.max_sq,
-        }
+        self.worst
     }
 
     #[inline]
@@ -209,20 +207,31 @@ impl Collector for Knn<'_> {
             {
                 *top = Ranked(cand);
             }
+            if heap.len() == self.k
+                && let Some(top) = heap.peek()
+            {
+                self.worst = top.0.dist_sq;
+            }
             return;
         }
-        if self.out.len() == self.k {
+        // Results are short here: one insertion-sort step from the back, shifting in place.
+        let mut pos = if self.out.len() == self.k {
             if cmp_neighbors(&cand, &self.out[self.k - 1]) != Ordering::Less {
                 return;
             }
-            self.out.pop();
-        }
-        // Results are short here: a linear scan from the back beats a binary search.
-        let mut pos = self.out.len();
+            self.k - 1
+        } else {
+            self.out.push(cand);
+            self.out.len() - 1
+        };
         while pos > 0 && cmp_neighbors(&cand, &self.out[pos - 1]) == Ordering::Less {
+            self.out[pos] = self.out[pos - 1];
             pos -= 1;
         }
-        self.out.insert(pos, cand);
+        self.out[pos] = cand;
+        if self.out.len() == self.k {
+            self.worst = self.out[self.k - 1].dist_sq;
+        }
     }
 }
 

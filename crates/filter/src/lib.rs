@@ -43,9 +43,11 @@ pub use downsample::{
     RandomDownsampleParams, UniformDownsampleParams, random_downsample, uniform_downsample,
 };
 pub use error::Error;
-pub use mean_filter::{MeanFilterMode, MeanFilterParams, mean_filter};
+pub use mean_filter::{MeanFilterMode, MeanFilterParams, mean_filter, mean_filter_from_lists};
 pub use neighborhood::Neighborhood;
-pub use normals::{NormalOrientation, NormalsParams, NormalsReport, estimate_normals};
+pub use normals::{
+    NormalOrientation, NormalsParams, NormalsReport, estimate_normals, estimate_normals_from_lists,
+};
 pub use orient_normals::{
     ConsistentOrientationParams, OrientationReport, SeedOrientation, orient_normals_consistent,
 };

@@ -11,8 +11,9 @@
 //!   points carry face normals stay where they are along the face). At the corner itself the PCA normal
 //!   is the diagonal, so the corner point is pulled in exactly as much as by the full mean.
 
+use crate::neighborhood::{Listed, Neighbours, Searched};
 use crate::{Error, Neighborhood, check};
-use cellscan_cloud::{PointCloud, SpatialIndex};
+use cellscan_cloud::{KnnLists, PointCloud, SpatialIndex};
 use cellscan_geom::Point3f;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -71,7 +72,36 @@ pub fn mean_filter(
             got: cloud.len(),
         });
     }
-    let normals = match (params.mode, cloud.normals.as_deref()) {
+    let search = Searched {
+        index,
+        neighborhood: params.neighborhood,
+    };
+    mean_filter_with(cloud, &search, params.mode)
+}
+
+/// [`mean_filter`] over each point's first `k` neighbours in `lists` (built from `cloud`), which
+/// other estimates of the same cloud may read too.
+///
+/// # Errors
+/// [`Error::EmptyCloud`], [`Error::NonFinite`], [`Error::IndexMismatch`] for lists of another
+/// cloud, [`Error::InvalidParameter`] for `k == 0`, [`Error::NotEnoughPoints`] when the lists
+/// hold fewer than `k`, [`Error::MissingAttribute`] for `AlongNormal` without normals.
+pub fn mean_filter_from_lists(
+    cloud: &mut PointCloud,
+    lists: &KnnLists,
+    k: usize,
+    mode: MeanFilterMode,
+) -> Result<(), Error> {
+    let listed = Listed::new(cloud, lists, k, STEP)?;
+    mean_filter_with(cloud, &listed, mode)
+}
+
+fn mean_filter_with(
+    cloud: &mut PointCloud,
+    neighbours: &impl Neighbours,
+    mode: MeanFilterMode,
+) -> Result<(), Error> {
+    let normals = match (mode, cloud.normals.as_deref()) {
         (MeanFilterMode::AlongNormal, None) => {
             return Err(Error::MissingAttribute {
                 step: STEP,
@@ -86,17 +116,17 @@ pub fn mean_filter(
         .par_iter()
         .enumerate()
         .map_init(Vec::new, |buf, (i, p)| {
-            params.neighborhood.search(index, p, buf);
-            if buf.is_empty() {
+            let found = neighbours.of(i, p, buf);
+            if found.is_empty() {
                 return *p;
             }
             // Mean of the offsets from p, in f64 (small numbers, no cancellation).
             let q = p.coords.cast::<f64>();
             let mut sum = Vector3::<f64>::zeros();
-            for nb in buf.iter() {
+            for nb in found {
                 sum += points[nb.index as usize].coords.cast::<f64>() - q;
             }
-            let offset = sum / buf.len() as f64;
+            let offset = sum / found.len() as f64;
             let step = match normals {
                 Some(normals) => {
                     let n = normals[i].cast::<f64>();
@@ -116,6 +146,29 @@ mod tests {
     use super::*;
     use crate::testing::{tree, with_threads};
     use cellscan_geom::Vec3f;
+
+    #[test]
+    fn lists_give_the_searched_moves() {
+        let points: Vec<Point3f> = crate::testing::grid(25, 25, 0.01)
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| Point3f::new(p.x, p.y, 0.003 * ((i * 104_729) % 11) as f32))
+            .collect();
+        let index = tree(points.clone());
+        let lists = KnnLists::build(&points, &index, 10);
+        for mode in [MeanFilterMode::Full, MeanFilterMode::AlongNormal] {
+            let mut searched = PointCloud::from_positions(points.clone());
+            searched.normals = Some(vec![Vec3f::z(); points.len()]);
+            let mut listed = searched.clone();
+            let params = MeanFilterParams {
+                neighborhood: Neighborhood::Knn { k: 8 },
+                mode,
+            };
+            mean_filter(&mut searched, &index, &params).unwrap();
+            mean_filter_from_lists(&mut listed, &lists, 8, mode).unwrap();
+            assert_eq!(searched.positions, listed.positions, "{mode:?}");
+        }
+    }
 
     fn noisy_point() -> PointCloud {
         PointCloud {

@@ -1,7 +1,7 @@
 //! Which neighbours a per-point estimate (normals, covariances, mean filter) looks at.
 
 use crate::{Error, check};
-use cellscan_cloud::{Neighbor, SpatialIndex};
+use cellscan_cloud::{KnnLists, Neighbor, PointCloud, SpatialIndex};
 use cellscan_geom::Point3f;
 
 /// The neighbourhood of a point: the point itself is always part of it (it is in the index).
@@ -51,5 +51,65 @@ impl Neighborhood {
             Self::Radius { radius_m } => index.within(query, radius_m, out),
             Self::Hybrid { radius_m, max_nn } => index.knn_within(query, max_nn, radius_m, out),
         }
+    }
+}
+
+/// Where a per-point estimate takes each point's neighbourhood from: searched in an index, or
+/// read from lists searched before ([`KnnLists`], shared by several estimates of one cloud).
+pub(crate) trait Neighbours: Sync {
+    /// The neighbourhood of point `i` at `p`, nearest first (`buf` may hold it).
+    fn of<'a>(&'a self, i: usize, p: &Point3f, buf: &'a mut Vec<Neighbor>) -> &'a [Neighbor];
+}
+
+/// A [`Neighborhood`] searched in an index.
+pub(crate) struct Searched<'a, I> {
+    pub(crate) index: &'a I,
+    pub(crate) neighborhood: Neighborhood,
+}
+
+impl<I: SpatialIndex> Neighbours for Searched<'_, I> {
+    fn of<'a>(&'a self, _: usize, p: &Point3f, buf: &'a mut Vec<Neighbor>) -> &'a [Neighbor] {
+        self.neighborhood.search(self.index, p, buf);
+        buf
+    }
+}
+
+/// The first `k` of each point's [`KnnLists`] entry.
+pub(crate) struct Listed<'a> {
+    pub(crate) lists: &'a KnnLists,
+    pub(crate) k: usize,
+}
+
+impl Neighbours for Listed<'_> {
+    fn of<'a>(&'a self, i: usize, _: &Point3f, _: &'a mut Vec<Neighbor>) -> &'a [Neighbor] {
+        self.lists.of(i, self.k)
+    }
+}
+
+impl<'a> Listed<'a> {
+    /// Checks that `lists` are of `cloud` and hold `k >= 1` neighbours per point.
+    pub(crate) fn new(
+        cloud: &PointCloud,
+        lists: &'a KnnLists,
+        k: usize,
+        step: &'static str,
+    ) -> Result<Self, Error> {
+        check::cloud(cloud, step)?;
+        check::at_least(step, "k", k, 1, "must be >= 1")?;
+        if lists.len() != cloud.len() {
+            return Err(Error::IndexMismatch {
+                step,
+                index_len: lists.len(),
+                cloud_len: cloud.len(),
+            });
+        }
+        if k > lists.k() {
+            return Err(Error::NotEnoughPoints {
+                step,
+                needed: k,
+                got: lists.k(),
+            });
+        }
+        Ok(Self { lists, k })
     }
 }

@@ -1,8 +1,9 @@
 //! Normals by PCA over a neighbourhood, oriented towards a viewpoint; curvature as surface variation.
 
+use crate::neighborhood::{Listed, Neighbours, Searched};
 use crate::pca::{Shape, local_pca, normal_and_curvature};
 use crate::{Error, Neighborhood, check};
-use cellscan_cloud::{PointCloud, SpatialIndex};
+use cellscan_cloud::{KnnLists, PointCloud, SpatialIndex};
 use cellscan_geom::{Point3, Point3f, Vec3f};
 use rayon::prelude::*;
 
@@ -79,17 +80,47 @@ pub fn estimate_normals(
             got: cloud.len(),
         });
     }
+    let search = Searched {
+        index,
+        neighborhood: params.neighborhood,
+    };
+    Ok(normals_from(cloud, &search, &params.orientation))
+}
+
+/// [`estimate_normals`] from each point's first `k` neighbours in `lists` (built from `cloud`),
+/// which other estimates of the same cloud may read too.
+///
+/// # Errors
+/// [`Error::EmptyCloud`], [`Error::NonFinite`], [`Error::IndexMismatch`] for lists of another
+/// cloud, [`Error::InvalidParameter`] for `k == 0`, [`Error::NotEnoughPoints`] when the lists
+/// hold fewer than `k`.
+pub fn estimate_normals_from_lists(
+    cloud: &mut PointCloud,
+    lists: &KnnLists,
+    k: usize,
+    orientation: &NormalOrientation,
+) -> Result<NormalsReport, Error> {
+    let listed = Listed::new(cloud, lists, k, STEP)?;
+    Ok(normals_from(cloud, &listed, orientation))
+}
+
+fn normals_from(
+    cloud: &mut PointCloud,
+    neighbours: &impl Neighbours,
+    orientation: &NormalOrientation,
+) -> NormalsReport {
     let points = &cloud.positions;
     let results: Vec<(Vec3f, f32, Shape)> = points
         .par_iter()
-        .map_init(Vec::new, |buf, p| {
-            params.neighborhood.search(index, p, buf);
-            let pca = local_pca(points, p, buf);
+        .enumerate()
+        .map_init(Vec::new, |buf, (i, p)| {
+            let found = neighbours.of(i, p, buf);
+            let pca = local_pca(points, p, found);
             let (n, curvature) = match pca.shape {
-                Shape::Degenerate => (fallback(p, &params.orientation), 0.0),
+                Shape::Degenerate => (fallback(p, orientation), 0.0),
                 _ => {
                     let (n, c) = normal_and_curvature(&pca);
-                    (orient(n, p, &params.orientation), c)
+                    (orient(n, p, orientation), c)
                 }
             };
             (n, curvature, pca.shape)
@@ -105,7 +136,7 @@ pub fn estimate_normals(
     }
     cloud.normals = Some(results.iter().map(|r| r.0).collect());
     cloud.curvatures = Some(results.iter().map(|r| r.1).collect());
-    Ok(report)
+    report
 }
 
 /// Flips `n` to face the viewpoint when asked to.
@@ -143,6 +174,37 @@ mod tests {
     fn normals_of(cloud: &mut PointCloud, params: &NormalsParams) -> NormalsReport {
         let index = tree(cloud.positions.clone());
         estimate_normals(cloud, &index, params).unwrap()
+    }
+
+    #[test]
+    fn lists_give_the_searched_normals_and_are_checked() {
+        let points: Vec<Point3f> = grid(30, 20, 0.01)
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| Point3f::new(p.x, p.y, 0.002 * ((i * 7919) % 13) as f32))
+            .collect();
+        let index = tree(points.clone());
+        let lists = KnnLists::build(&points, &index, 16);
+        let orientation = NormalOrientation::TowardsViewpoint(Point3::new(0.0, 0.0, 1.0));
+        let mut searched = PointCloud::from_positions(points.clone());
+        let params = NormalsParams {
+            neighborhood: Neighborhood::Knn { k: 12 },
+            orientation,
+        };
+        estimate_normals(&mut searched, &index, &params).unwrap();
+        let mut listed = PointCloud::from_positions(points.clone());
+        estimate_normals_from_lists(&mut listed, &lists, 12, &orientation).unwrap();
+        assert_eq!(searched.normals, listed.normals);
+        assert_eq!(searched.curvatures, listed.curvatures);
+        assert!(matches!(
+            estimate_normals_from_lists(&mut listed, &lists, 17, &orientation),
+            Err(Error::NotEnoughPoints { .. })
+        ));
+        let mut other = PointCloud::from_positions(points[..10].to_vec());
+        assert!(matches!(
+            estimate_normals_from_lists(&mut other, &lists, 12, &orientation),
+            Err(Error::IndexMismatch { .. })
+        ));
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! Fusion: the views moved to their refined poses, merged, voxel-averaged, optionally mean-filtered,
-//! cleaned of outliers, and given fresh normals oriented like the views' (which face their cameras).
+//! cleaned of outliers, and given fresh normals oriented towards the cameras that saw each point.
 
 use crate::Error;
 use cellscan_cloud::{KdTree, PointCloud, SpatialIndex};
@@ -49,7 +49,7 @@ fn too_few(points: usize) -> Error {
     }
 }
 
-/// Merges `views` (camera frames, with normals facing the camera) at `world_from_camera` into one model.
+/// Merges `views` (camera frames) at `world_from_camera` into one model.
 ///
 /// # Errors
 /// [`Error::Filter`], or [`Error::TooFewPoints`] when too little is left.
@@ -61,7 +61,10 @@ pub fn fuse(
 ) -> Result<PointCloud, Error> {
     let mut merged = PointCloud::default();
     for (cloud, pose) in views.iter().zip(world_from_camera) {
-        merged.concatenate(&cloud.transformed(pose));
+        let mut seen = cloud.clone();
+        seen.normals = Some(towards_camera(&cloud.positions));
+        seen.transform(pose);
+        merged.concatenate(&seen);
     }
     let voxel = params.voxel_m.unwrap_or(default_voxel_m);
     let p = VoxelDownsampleParams {
@@ -69,7 +72,7 @@ pub fn fuse(
         anchor: VoxelAnchor::FrameOrigin,
     };
     let mut model = voxel_downsample(&merged, &p).map_err(err)?;
-    // The averaged view normals tell each model point which side its cameras were on.
+    // The averaged directions to the cameras tell each model point which side its cameras were on.
     let side = model.normals.take();
     if model.len() < crate::MIN_VIEW_POINTS {
         return Err(too_few(model.len()));
@@ -116,6 +119,14 @@ pub fn fuse(
         mean_filter(&mut model, &tree, &p).map_err(err)?;
     }
     Ok(model)
+}
+
+/// The unit direction from each point (camera frame) to the camera.
+fn towards_camera(points: &[cellscan_geom::Point3f]) -> Vec<cellscan_geom::Vec3f> {
+    points
+        .iter()
+        .map(|p| -p.coords.try_normalize(0.0).unwrap_or_default())
+        .collect()
 }
 
 /// Flips each normal of `model` that points away from the reference side `side`.

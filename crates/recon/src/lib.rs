@@ -37,7 +37,7 @@ pub use pose_graph::{
     Edge, GraphStop, PoseGraph, PoseGraphParams, PoseGraphResult, Prior, edge_residual, optimize,
     prior_residual,
 };
-pub use preprocess::{MIN_VIEW_POINTS, preprocess_view};
+pub use preprocess::{MIN_VIEW_POINTS, preprocess_points, preprocess_view};
 pub use progress::{NoProgress, Progress, Stage};
 pub use reconstruct::{
     ReconParams, Reconstruction, Timing, ViewResult, reconstruct, reconstruct_with_progress,

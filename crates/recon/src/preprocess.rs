@@ -28,13 +28,37 @@ fn index(cloud: &PointCloud, what: &str) -> Result<KdTree, Error> {
     })
 }
 
-/// Preprocesses one view's cloud (camera frame, metres); `what` names it in errors (`view 2 (left)`).
-/// `voxel_m` overrides `params.voxel_m` when the set gives none.
+/// Preprocesses one view's cloud (camera frame, metres): [`preprocess_points`], then normals
+/// facing the camera. `what` names the view in errors (`view 2 (left)`); `voxel_m` overrides
+/// `params.voxel_m` when the set gives none.
+///
+/// # Errors
+/// As [`preprocess_points`], and [`Error::Filter`] when the normals cannot be estimated.
+pub fn preprocess_view(
+    cloud: &PointCloud,
+    params: &Preprocess,
+    default_voxel_m: Option<f64>,
+    what: &str,
+) -> Result<PointCloud, Error> {
+    let mut cloud = preprocess_points(cloud, params, default_voxel_m, what)?;
+    let tree = index(&cloud, what)?;
+    let p = NormalsParams {
+        neighborhood: Neighborhood::Knn {
+            k: params.normals_k.min(cloud.len()),
+        },
+        orientation: NormalOrientation::TowardsViewpoint(Point3::origin()),
+    };
+    estimate_normals(&mut cloud, &tree, &p).map_err(filter_err(what))?;
+    Ok(cloud)
+}
+
+/// The points of [`preprocess_view`]: the depth crop, the voxel grid and the outlier removal, no
+/// normals (for registration that estimates its own, as cellscan ICP's pyramids do).
 ///
 /// # Errors
 /// [`Error::TooFewPoints`] when fewer than [`MIN_VIEW_POINTS`] points are left, [`Error::Filter`]
 /// for a filter's error.
-pub fn preprocess_view(
+pub fn preprocess_points(
     cloud: &PointCloud,
     params: &Preprocess,
     default_voxel_m: Option<f64>,
@@ -77,14 +101,6 @@ pub fn preprocess_view(
             return Err(few(&cloud));
         }
     }
-    let tree = index(&cloud, what)?;
-    let p = NormalsParams {
-        neighborhood: Neighborhood::Knn {
-            k: params.normals_k.min(cloud.len()),
-        },
-        orientation: NormalOrientation::TowardsViewpoint(Point3::origin()),
-    };
-    estimate_normals(&mut cloud, &tree, &p).map_err(filter_err(what))?;
     Ok(cloud)
 }
 

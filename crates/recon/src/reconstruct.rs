@@ -9,10 +9,11 @@ use crate::pairwise::{
 };
 use crate::{
     Edge, Error, NoProgress, PoseGraph, PoseGraphParams, PoseGraphResult, Prior, Progress, Stage,
-    ViewSet, optimize, preprocess_view,
+    ViewSet, optimize, preprocess_points, preprocess_view,
 };
 use cellscan_cloud::{KdTree, PointCloud};
 use cellscan_geom::{Iso3, pose_difference};
+use cellscan_register::Method;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -224,12 +225,19 @@ pub fn reconstruct_with_progress(
     }
     let t0 = Instant::now();
     progress.start(Stage::Preprocess, n as u64);
+    // cellscan ICP estimates normals on each level of its pyramids, and fusion orients the model
+    // by the cameras: the views' own normals are needed only by the other methods.
+    let preprocess = if params.pairs.align.method == Method::Cellscan {
+        preprocess_points
+    } else {
+        preprocess_view
+    };
     let clouds: Vec<PointCloud> = (0..n)
         .into_par_iter()
         .map(|k| {
             let what = format!("view {k} ({})", set.views[k].name);
             let raw = set.load_view(k)?;
-            let cloud = preprocess_view(&raw, &set.preprocess, Some(params.voxel_m), &what);
+            let cloud = preprocess(&raw, &set.preprocess, Some(params.voxel_m), &what);
             progress.advance();
             cloud
         })

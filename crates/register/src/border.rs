@@ -9,18 +9,29 @@
 //! bias of partial overlaps, which no kernel fully removes at the finest bound.
 
 use crate::Prepared;
-use cellscan_cloud::SpatialIndex;
+use cellscan_cloud::KnnLists;
 use cellscan_geom::Vec3;
 use rayon::prelude::*;
 
 /// The one-sidedness ratio of every point of `prepared` (normals needed; 0 without them or for a
 /// point with no other neighbour).
 pub(crate) fn one_sidedness(prepared: &Prepared, k: usize) -> Vec<f32> {
+    let k = k.min(prepared.cloud.len()).max(2);
+    let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
+    one_sidedness_from_lists(prepared, &lists, k)
+}
+
+/// [`one_sidedness`] from each point's first `k` neighbours in `lists` (built from `prepared`).
+pub(crate) fn one_sidedness_from_lists(
+    prepared: &Prepared,
+    lists: &KnnLists,
+    k: usize,
+) -> Vec<f32> {
     let (cloud, normals) = (
         &prepared.cloud,
         prepared.cloud.normals.as_deref().unwrap_or(&[]),
     );
-    if normals.len() != cloud.len() {
+    if normals.len() != cloud.len() || lists.len() != cloud.len() {
         return vec![0.0; cloud.len()];
     }
     let k = k.min(cloud.len()).max(2);
@@ -28,8 +39,9 @@ pub(crate) fn one_sidedness(prepared: &Prepared, k: usize) -> Vec<f32> {
         .positions
         .par_iter()
         .zip(normals.par_iter())
-        .map_init(Vec::new, |out, (p, n)| {
-            prepared.index.knn_within(p, k, f32::INFINITY, out);
+        .enumerate()
+        .map(|(i, (p, n))| {
+            let out = lists.of(i, k);
             if out.len() < 2 {
                 return 0.0;
             }

@@ -8,7 +8,7 @@ use crate::multi_scale::{Level, PrepareParams, Prepared, Pyramid, PyramidParams}
 use crate::validate::check_inputs;
 use crate::{Denoised, Error, RegistrationResult, StopReason};
 use cellscan_cloud::{KdTree, PointCloud, SpatialIndex};
-use cellscan_geom::{Iso3, pose_difference};
+use cellscan_geom::{Iso3, Point3, pose_difference};
 use std::borrow::Cow;
 
 /// The attributes cellscan ICP reads from prepared clouds (it estimates them itself in [`align_cellscan`]).
@@ -174,7 +174,7 @@ pub fn align_cellscan_pyramids(
     let local = 5.0 * v0;
     let bound = params
         .max_dist_m
-        .unwrap_or_else(|| local.max(rms_radius_m(&s0.prepared.cloud)));
+        .unwrap_or_else(|| local.max(centroid_and_rms_radius(&s0.prepared.cloud).1));
     let denoised = denoised_finest(target, source, params)?;
     let fine = denoised.as_ref().map(|(t, s)| (&t.prepared, &s.prepared));
     let border = target_border(target, params);
@@ -182,27 +182,61 @@ pub fn align_cellscan_pyramids(
         clouds: fine,
         excluded: border.as_deref(),
     };
-    let wide = run_schedule(
+    let wide_bound = params.max_dist_m.is_none() && bound > local;
+    let coarse = run_levels(
         target,
         source,
         &fine,
+        0..1,
         init_target_from_source,
         bound,
         params,
     )?;
-    if params.max_dist_m.is_some() || bound <= local {
+    let spread = Spread::of(&s0.prepared.cloud);
+    if wide_bound
+        && n > 1
+        && spread.moved(&init_target_from_source, &coarse.target_from_source) > local
+        && within_fraction(t0, s0, &coarse.target_from_source, local)
+            < within_fraction(t0, s0, &init_target_from_source, local)
+    {
+        // The wide bound dragged the source away from overlap: the rest of the wide run would
+        // only refine a wrong pose (measured on the `multiview` bench: a quarter of its pairs,
+        // fitness 0.01-0.3 against 0.5-0.7 from the local run).
+        let mut near = run_levels(
+            target,
+            source,
+            &fine,
+            0..n,
+            init_target_from_source,
+            local,
+            params,
+        )?;
+        near.iterations += coarse.iterations;
+        return Ok(near);
+    }
+    let wide = if n > 1 && !ends_schedule(coarse.stop) {
+        let mut rest = run_levels(
+            target,
+            source,
+            &fine,
+            1..n,
+            coarse.target_from_source,
+            bound,
+            params,
+        )?;
+        rest.iterations += coarse.iterations;
+        rest
+    } else {
+        coarse
+    };
+    if !wide_bound || spread.moved(&init_target_from_source, &wide.target_from_source) <= local {
         return Ok(wide);
     }
-    // How far the wide run moved the source (its RMS radius turns rotation into a length).
-    let radius = rms_radius_m(&s0.prepared.cloud);
-    let d = pose_difference(&wide.target_from_source, &init_target_from_source);
-    if d.translation_m + d.rotation_rad * radius <= local {
-        return Ok(wide);
-    }
-    let mut near = run_schedule(
+    let mut near = run_levels(
         target,
         source,
         &fine,
+        0..n,
         init_target_from_source,
         local,
         params,
@@ -276,12 +310,14 @@ fn target_border(target: &Pyramid, params: &CellscanParams) -> Option<Vec<bool>>
     (border as f64 <= MAX_BORDER_FRACTION * mask.len() as f64).then_some(mask)
 }
 
-/// The stages coarse to fine from `init`, the coarsest bounded at `first_bound_m`; `fine` replaces
-/// the finest level's clouds (target, source).
-fn run_schedule(
+/// The stages of `levels` (coarse to fine) from `init`, the coarsest level of the pyramids bounded
+/// at `first_bound_m` and each finer one at the smaller of that and `dist_factor` voxels; `fine`
+/// replaces the finest level's clouds (target, source). Its iteration count is of these levels.
+fn run_levels(
     target: &Pyramid,
     source: &Pyramid,
     fine: &Fine<'_>,
+    levels: std::ops::Range<usize>,
     init: Iso3,
     first_bound_m: f64,
     params: &CellscanParams,
@@ -289,13 +325,18 @@ fn run_schedule(
     let n = target.levels.len();
     let mut t = init;
     let mut iterations = 0;
-    let mut dist = first_bound_m;
     let mut last = None;
-    for (l, (tl, sl)) in target.levels.iter().zip(&source.levels).enumerate() {
+    for l in levels {
+        let (Some(tl), Some(sl)) = (target.levels.get(l), source.levels.get(l)) else {
+            break;
+        };
         let v = tl.voxel_m.max(sl.voxel_m).max(1e-9);
-        if l > 0 {
-            dist = dist.min(params.dist_factor * v);
-        }
+        let dist = target.levels[..=l]
+            .iter()
+            .zip(&source.levels[..=l])
+            .skip(1)
+            .map(|(a, b)| params.dist_factor * a.voxel_m.max(b.voxel_m).max(1e-9))
+            .fold(first_bound_m, f64::min);
         let tol = if l + 1 == n {
             params.fine_tolerance
         } else {
@@ -324,10 +365,7 @@ fn run_schedule(
         t = r.target_from_source;
         let stop = r.stop;
         last = Some(r);
-        if matches!(
-            stop,
-            StopReason::TooFewCorrespondences | StopReason::Diverged
-        ) {
+        if ends_schedule(stop) {
             break;
         }
     }
@@ -364,7 +402,60 @@ pub(crate) fn align_cellscan_prepared(
 }
 
 /// The RMS distance of a cloud's points from their centroid, metres.
-fn rms_radius_m(cloud: &PointCloud) -> f64 {
+/// Whether a stage's stop ends the schedule (the finer levels would not start from a pose).
+fn ends_schedule(stop: StopReason) -> bool {
+    matches!(
+        stop,
+        StopReason::TooFewCorrespondences | StopReason::Diverged
+    )
+}
+
+/// The fraction of a sample of `source`'s points (about 2000) that have a point of `target`
+/// within `dist_m` at `target_from_source`.
+fn within_fraction(target: &Level, source: &Level, target_from_source: &Iso3, dist_m: f64) -> f64 {
+    let points = &source.prepared.cloud.positions;
+    let stride = points.len().div_ceil(2000).max(1);
+    let (mut tried, mut near) = (0usize, 0usize);
+    for p in points.iter().step_by(stride) {
+        let q = (target_from_source * p.cast::<f64>()).cast::<f32>();
+        tried += 1;
+        near += usize::from(
+            target
+                .prepared
+                .index
+                .nearest_within(&q, dist_m as f32)
+                .is_some(),
+        );
+    }
+    near as f64 / tried.max(1) as f64
+}
+
+/// Where a cloud's points are, for telling how far a pose change moves them.
+#[derive(Debug, Clone, Copy)]
+struct Spread {
+    centroid: Point3,
+    rms_radius_m: f64,
+}
+
+impl Spread {
+    fn of(cloud: &PointCloud) -> Self {
+        let (c, r) = centroid_and_rms_radius(cloud);
+        Self {
+            centroid: Point3::from(c),
+            rms_radius_m: r,
+        }
+    }
+
+    /// How far going from `from` to `to` moves the points: the centroid's move, and the rotation
+    /// times the RMS radius. (Not the move of the frame's origin: a view's frame is its camera, a
+    /// third of a metre from its points, where a rotation of a degree alone moves the origin 6 mm.)
+    fn moved(&self, from: &Iso3, to: &Iso3) -> f64 {
+        let d = pose_difference(from, to);
+        (to * self.centroid - from * self.centroid).norm() + d.rotation_rad * self.rms_radius_m
+    }
+}
+
+fn centroid_and_rms_radius(cloud: &PointCloud) -> (cellscan_geom::Vec3, f64) {
     let n = cloud.len().max(1) as f64;
     let c = cloud
         .positions
@@ -372,13 +463,14 @@ fn rms_radius_m(cloud: &PointCloud) -> f64 {
         .map(|p| p.coords.cast::<f64>())
         .sum::<cellscan_geom::Vec3>()
         / n;
-    (cloud
+    let r = (cloud
         .positions
         .iter()
         .map(|p| (p.coords.cast::<f64>() - c).norm_squared())
         .sum::<f64>()
         / n)
-        .sqrt()
+        .sqrt();
+    (c, r)
 }
 
 /// The median distance from a sample of points to their nearest other point, metres.

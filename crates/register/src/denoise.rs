@@ -4,8 +4,8 @@
 
 use crate::correspondence::quantile;
 use crate::{Error, Prepared};
-use cellscan_cloud::SpatialIndex;
-use cellscan_filter::{MeanFilterMode, MeanFilterParams, Neighborhood, mean_filter};
+use cellscan_cloud::KnnLists;
+use cellscan_filter::{MeanFilterMode, mean_filter_from_lists};
 
 /// A cloud's points projected onto their local planes, with the noise that removed.
 #[derive(Debug, Clone)]
@@ -29,9 +29,21 @@ impl Denoised {
     /// # Errors
     /// [`Error::Cloud`] when the filter or the index fails (no normals, an empty cloud).
     pub fn new(prepared: &Prepared, k: usize) -> Result<Self, Error> {
-        let growth = sample_sigma(prepared, k) / sample_sigma(prepared, (k / 4).max(5)).max(1e-12);
-        let one_sided = crate::border::one_sidedness(prepared, k);
-        let (prepared, noise_m) = along_normal(prepared, k)?;
+        let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
+        Self::from_lists(prepared, &lists)
+    }
+
+    /// [`Denoised::new`] with each point's `lists.k()` nearest neighbours searched before
+    /// (`lists` built from `prepared`, as its normals may have been).
+    ///
+    /// # Errors
+    /// As [`Denoised::new`], and for lists of another cloud.
+    pub fn from_lists(prepared: &Prepared, lists: &KnnLists) -> Result<Self, Error> {
+        let k = lists.k();
+        let growth = sample_sigma(prepared, lists, k)
+            / sample_sigma(prepared, lists, (k / 4).max(5)).max(1e-12);
+        let one_sided = crate::border::one_sidedness_from_lists(prepared, lists, k);
+        let (prepared, noise_m) = along_normal(prepared, lists)?;
         Ok(Self {
             prepared,
             noise_m,
@@ -43,18 +55,17 @@ impl Denoised {
 
 /// `1.4826 · median |nᵀ (c − p)|` over at most ~2000 evenly spaced points, `c` the centroid of the
 /// `k` nearest (0 without normals).
-fn sample_sigma(prepared: &Prepared, k: usize) -> f64 {
+fn sample_sigma(prepared: &Prepared, lists: &KnnLists, k: usize) -> f64 {
     let (cloud, normals) = (
         &prepared.cloud,
         prepared.cloud.normals.as_deref().unwrap_or(&[]),
     );
     let stride = cloud.len().div_ceil(2000).max(1);
-    let mut out = Vec::new();
-    let moves: Vec<f64> = (0..normals.len().min(cloud.len()))
+    let moves: Vec<f64> = (0..normals.len().min(cloud.len()).min(lists.len()))
         .step_by(stride)
         .filter_map(|i| {
             let p = &cloud.positions[i];
-            prepared.index.knn_within(p, k, f32::INFINITY, &mut out);
+            let out = lists.of(i, k);
             if out.is_empty() {
                 return None;
             }
@@ -83,15 +94,12 @@ fn sample_sigma(prepared: &Prepared, k: usize) -> f64 {
 ///
 /// # Errors
 /// [`Error::Cloud`] when the filter or the index fails (no normals, fewer than `k` points).
-pub(crate) fn along_normal(prepared: &Prepared, k: usize) -> Result<(Prepared, f64), Error> {
+pub(crate) fn along_normal(
+    prepared: &Prepared,
+    lists: &KnnLists,
+) -> Result<(Prepared, f64), Error> {
     let mut cloud = prepared.cloud.clone();
-    let params = MeanFilterParams {
-        neighborhood: Neighborhood::Knn {
-            k: k.min(cloud.len()).max(1),
-        },
-        mode: MeanFilterMode::AlongNormal,
-    };
-    mean_filter(&mut cloud, &prepared.index, &params)?;
+    mean_filter_from_lists(&mut cloud, lists, lists.k(), MeanFilterMode::AlongNormal)?;
     let moves: Vec<f64> = cloud
         .positions
         .iter()
@@ -111,6 +119,10 @@ mod tests {
     use super::*;
     use cellscan_cloud::{Attributes, PointCloud};
     use cellscan_geom::Point3f;
+
+    fn lists(p: &Prepared, k: usize) -> KnnLists {
+        KnnLists::build(&p.cloud.positions, &p.index, k)
+    }
 
     /// A 60 × 60 grid on z = 0 with 1 mm spacing, z with seeded Gaussian noise of σ = `amp`.
     fn plane(amp: f32) -> Prepared {
@@ -157,11 +169,12 @@ mod tests {
 
     #[test]
     fn noise_is_measured_and_removed_across_the_surface() {
-        let (clean, s0) = along_normal(&plane(0.0), 40).unwrap();
+        let clean = plane(0.0);
+        let (clean, s0) = along_normal(&clean, &lists(&clean, 40)).unwrap();
         assert!(s0 < 1e-7, "{s0}");
         assert_eq!(clean.cloud.len(), 3600);
         let noisy = plane(5e-4);
-        let (den, s) = along_normal(&noisy, 40).unwrap();
+        let (den, s) = along_normal(&noisy, &lists(&noisy, 40)).unwrap();
         assert!(s > 2e-4 && s < 8e-4, "{s}");
         let d = Denoised::new(&noisy, 40).unwrap();
         assert!(

@@ -2,10 +2,11 @@
 //! pyramid of them (cellscan ICP walks it coarse to fine with a shrinking correspondence distance).
 
 use crate::{Denoised, Error};
-use cellscan_cloud::{Attributes, KdTree, PointCloud};
+use cellscan_cloud::{Attributes, KdTree, KnnLists, PointCloud};
 use cellscan_filter::{
     CovarianceRegularization, CovariancesParams, Neighborhood, NormalOrientation, NormalsParams,
-    VoxelAnchor, VoxelDownsampleParams, estimate_covariances, estimate_normals, voxel_downsample,
+    VoxelAnchor, VoxelDownsampleParams, estimate_covariances, estimate_normals,
+    estimate_normals_from_lists, voxel_downsample,
 };
 use cellscan_geom::Point3;
 use std::sync::OnceLock;
@@ -89,6 +90,30 @@ impl Prepared {
             estimate_covariances(&mut prepared.cloud, &prepared.index, &p)?;
         }
         Ok(prepared)
+    }
+
+    /// [`Prepared::with_attributes`] recomputing every attribute asked for, the normals from one
+    /// k-nearest search of every point, returned for other estimates of the same cloud.
+    ///
+    /// # Errors
+    /// As [`Prepared::with_attributes`].
+    pub fn with_listed_attributes(
+        cloud: PointCloud,
+        needs: Attributes,
+        params: &PrepareParams,
+    ) -> Result<(Self, KnnLists), Error> {
+        let normals = Attributes {
+            normals: false,
+            ..needs
+        };
+        let mut prepared = Self::with_attributes(cloud, normals, true, params)?;
+        let k = params.knn.min(prepared.cloud.len()).max(1);
+        let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
+        if needs.normals {
+            let orientation = NormalOrientation::TowardsViewpoint(params.viewpoint);
+            estimate_normals_from_lists(&mut prepared.cloud, &lists, k, &orientation)?;
+        }
+        Ok((prepared, lists))
     }
 }
 
@@ -191,12 +216,19 @@ impl Pyramid {
                 },
                 _ => params.prepare,
             };
-            let prepared = Prepared::with_attributes(level, params.needs, true, &prepare)?;
-            let denoised = if l == last && prepare.denoise_finest && params.needs.normals {
-                Some(Denoised::new(&prepared, prepare.knn)?)
-            } else {
-                None
-            };
+            // The finest level's normals and its denoised analysis read one k-nearest search.
+            let (prepared, denoised) =
+                if l == last && prepare.denoise_finest && params.needs.normals {
+                    let (prepared, lists) =
+                        Prepared::with_listed_attributes(level, params.needs, &prepare)?;
+                    let denoised = Denoised::from_lists(&prepared, &lists)?;
+                    (prepared, Some(denoised))
+                } else {
+                    (
+                        Prepared::with_attributes(level, params.needs, true, &prepare)?,
+                        None,
+                    )
+                };
             levels.push(Level::new(voxel_m, prepared, denoised));
         }
         Ok(Self { levels })
