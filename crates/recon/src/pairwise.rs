@@ -17,7 +17,7 @@ use cellscan_cloud::{Aabb, KdTree, PointCloud, SpatialIndex};
 use cellscan_geom::{Iso3, Mat3, Mat6};
 use cellscan_register::{
     AlignParams, CellscanParams, FineResidual, Method, PrepareParams, Pyramid, PyramidParams,
-    align, align_cellscan_pyramids, median_spacing_m,
+    align, align_cellscan_pyramids, local_bound_m, median_spacing_m,
 };
 use rayon::prelude::*;
 
@@ -43,6 +43,16 @@ pub struct PairParams {
     /// The registration (cellscan ICP by default; [`crate::ReconParams::default`] adds
     /// [`denoised_cellscan`]).
     pub align: AlignParams,
+    /// Whether cellscan ICP's first stage may use its wide bound (the source's RMS radius, which
+    /// reaches starts far off) rather than its local bound ([`local_bound_m`], 5 voxels of the
+    /// coarsest level used). Default `false`: the starts of a view set come from a robot, a few
+    /// degrees and millimetres off at worst, and on partly overlapping views the wide bound drags
+    /// the source away from the overlap (on the `multiview` bench, 11 of 44 pairs ended 3-160°
+    /// off with fitness 0.01-0.3 until cellscan ICP's guard reran them locally); with the local
+    /// bound the bench takes half the iterations (1513 -> 757) for the same poses (0.050° /
+    /// 0.28 mm -> 0.048° / 0.28 mm), the 8-view set-up over seeds 11-14 and the eye-to-hand rig
+    /// end the same within 0.005°. Set it for view sets whose starts are far off.
+    pub wide_first_stage: bool,
 }
 
 /// `base` with the denoised finest stage (step 4a of `cellscan_icp.md`: each finest-level point
@@ -83,6 +93,7 @@ impl Default for PairParams {
             overlap_samples: 2000,
             max_neighbours: Some(8),
             align: AlignParams::default(),
+            wide_first_stage: false,
         }
     }
 }
@@ -242,9 +253,10 @@ pub(crate) fn view_pyramids(clouds: &[PointCloud], params: &PairParams) -> Optio
         .ok()
 }
 
-/// cellscan ICP of one pair on the views' pyramids, skipping coarse levels too small in either.
+/// cellscan ICP of one pair on the views' pyramids, skipping coarse levels too small in either,
+/// the first level used bounded at the local bound (unless [`PairParams::wide_first_stage`]).
 /// `near`: the start is already close (a refining pass), so the coarsest level is skipped too and
-/// the first level used is bounded at its own `dist_factor` voxels instead of the wide bound.
+/// the first level used is bounded at its own `dist_factor` voxels.
 fn align_on_pyramids(
     t: &Pyramid,
     s: &Pyramid,
@@ -269,6 +281,12 @@ fn align_on_pyramids(
         let v = t.levels[skip].voxel_m.max(s.levels[skip].voxel_m);
         local = (v > 0.0).then(|| CellscanParams {
             max_dist_m: Some(c.dist_factor * v),
+            ..c.clone()
+        });
+    } else if !params.wide_first_stage && c.max_dist_m.is_none() {
+        let v = t.levels[skip].voxel_m.max(s.levels[skip].voxel_m);
+        local = (v > 0.0).then(|| CellscanParams {
+            max_dist_m: Some(local_bound_m(v)),
             ..c.clone()
         });
     }

@@ -171,7 +171,7 @@ pub fn align_cellscan_pyramids(
     }
     let (t0, s0) = (&target.levels[0], &source.levels[0]);
     let v0 = t0.voxel_m.max(s0.voxel_m).max(1e-9);
-    let local = 5.0 * v0;
+    let local = local_bound_m(v0);
     let bound = params
         .max_dist_m
         .unwrap_or_else(|| local.max(centroid_and_rms_radius(&s0.prepared.cloud).1));
@@ -402,6 +402,13 @@ pub(crate) fn align_cellscan_prepared(
 }
 
 /// The RMS distance of a cloud's points from their centroid, metres.
+/// cellscan ICP's local bound for pyramids whose coarsest voxel is `coarsest_voxel_m`: 5 voxels,
+/// what a start with an error of a few voxels needs (the guard of step 6; the wide bound is the
+/// source's RMS radius).
+pub fn local_bound_m(coarsest_voxel_m: f64) -> f64 {
+    5.0 * coarsest_voxel_m
+}
+
 /// Whether a stage's stop ends the schedule (the finer levels would not start from a pose).
 fn ends_schedule(stop: StopReason) -> bool {
     matches!(

@@ -49,7 +49,8 @@ mod validate;
 
 pub use align::{AlignParams, Kernel, Method, SolverKind, align, align_prepared};
 pub use cellscan_icp::{
-    CellscanParams, FineResidual, align_cellscan, align_cellscan_pyramids, median_spacing_m,
+    CellscanParams, FineResidual, align_cellscan, align_cellscan_pyramids, local_bound_m,
+    median_spacing_m,
 };
 pub use checker::{Checker, CorrespondenceChecker};
 pub use clouds::{Clouds, Estimate, Needs};
