@@ -143,7 +143,9 @@ impl CellscanParams {
 /// farther from the start than the local bound `5 v_0` could have moved it, the schedule is run again
 /// with the local bound and the result with the higher fitness at the finest bound is kept (lower
 /// RMSE on a tie): a wide bound reaches far starts, but on partly overlapping views it can also drag a
-/// good start away (the guard of step 6).
+/// good start away (the guard of step 6). When the coarsest stage alone moved the source that far and
+/// left less of it near the target than the start had, the wide run ends there and only the local
+/// one runs.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for pyramids of different depths or empty ones,
