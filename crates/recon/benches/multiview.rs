@@ -7,14 +7,14 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-14 02:17, same run, load average 1.6): cellscan 11.96 s (preprocessing 2.02 s,
-//! pairwise 8.88 s: 44 pairs, each view's 8 best plus a spanning forest, and one re-registration;
-//! fusion 1.06 s; 1638 ICP iterations), worst relative pose 0.047° / 0.27 mm from 2.08° / 18.5 mm;
-//! Open3D multiway on the same 44 pairs 43.48 s, 3.71° / 10.1 mm: Open3D / cellscan time 3.64x. The
-//! issue's 10 s is not met. (02:05: 11.05 s against 40.20 s; 01:48, before the clearance skip:
-//! 13.64 s against 40.47 s, 2.97x.) Before (00:00 the same day, idle): cellscan 22.9 s, 0.109° / 0.52 mm,
-//! Open3D 39.9 s, 1.74x; session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass):
-//! cellscan 93.5 s, 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
+//! Measured (2026-12-14 03:59, same run, load average 1.9): cellscan 6.56 s (preprocessing 0.79 s,
+//! pairwise 4.77 s: 44 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
+//! ICP's local bound; fusion 1.00 s; 757 ICP iterations), worst relative pose 0.048° / 0.28 mm from
+//! 2.08° / 18.5 mm; Open3D multiway on the same 44 pairs 39.95 s, 3.71° / 10.1 mm: Open3D / cellscan
+//! time 6.09x (03:51: 6.70 s against 40.64 s, 6.06x; 7.06 s against 42.07 s, 5.96x). Before: 02:17 the
+//! same day, 11.96 s against 43.48 s, 3.64x, 1638 iterations; 00:00, 22.9 s, 0.109° / 0.52 mm, 1.74x;
+//! session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass): cellscan 93.5 s, 0.086° /
+//! 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 
 use cellscan_cloud::PointCloud;
 use cellscan_geom::{Iso3, Vec3, worst_relative_difference};
