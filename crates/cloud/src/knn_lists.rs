@@ -9,7 +9,7 @@ use crate::{Neighbor, SpatialIndex};
 use cellscan_geom::Point3f;
 use rayon::prelude::*;
 
-/// The `k` nearest points of each point of a cloud (the point itself first), nearest first.
+/// The `k` nearest points of each point of a cloud (the point itself among them), nearest first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KnnLists {
     k: usize,
@@ -17,7 +17,16 @@ pub struct KnnLists {
     flat: Vec<Neighbor>,
 }
 
+/// The most entries (points × `k`) lists are built for, 128 MB of them: callers with more search
+/// each point's neighbours anew, as many times as they need them, and keep memory bounded.
+pub const MAX_LIST_ENTRIES: usize = 1 << 24;
+
 impl KnnLists {
+    /// Whether lists of `k` neighbours for `points` points stay within [`MAX_LIST_ENTRIES`].
+    pub fn fit(points: usize, k: usize) -> bool {
+        points.saturating_mul(k.min(points).max(1)) <= MAX_LIST_ENTRIES
+    }
+
     /// Searches the `k` nearest of every point of `points` in `index`, which must be built from
     /// `points` (then every query finds `min(k, points.len())` neighbours). `k` is clamped to
     /// `1..=points.len()`.
@@ -88,6 +97,14 @@ mod tests {
                 assert_eq!(lists.of(i, k), &out[..], "point {i}, k {k}");
             }
         }
+    }
+
+    #[test]
+    fn lists_fit_up_to_the_budget() {
+        assert!(KnnLists::fit(400_000, 40));
+        assert!(KnnLists::fit(MAX_LIST_ENTRIES / 20, 20));
+        assert!(!KnnLists::fit(MAX_LIST_ENTRIES / 20 + 1, 20));
+        assert!(!KnnLists::fit(usize::MAX, 20));
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub use aabb::Aabb;
 pub use brute_force::BruteForce;
 pub use error::Error;
 pub use kd_tree::KdTree;
-pub use knn_lists::KnnLists;
+pub use knn_lists::{KnnLists, MAX_LIST_ENTRIES};
 pub use mesh::TriMesh;
 pub use point_cloud::{Attributes, PointCloud};
 pub use spatial_index::{Neighbor, SpatialIndex};

@@ -98,7 +98,11 @@ fn is_running(pid: u32) -> bool {
 /// Whether the temporary file at `path` is still being written: its writer's process is running
 /// and still holds the file's lock. A running process id alone is not enough: a killed writer's
 /// id is soon reused, by a process or (`/proc/<tid>` exists for them too) a thread. A file that
-/// cannot be opened or locked for another reason counts as written, so it is kept.
+/// cannot be opened or locked for another reason counts as written, so it is kept. Two limits: a
+/// writer between creating its file and locking it (microseconds) looks dead, and where `flock`
+/// is emulated by per-process locks (some NFS set-ups) this process's own temporaries look dead
+/// to it; `cellscan run` sweeps only holding its output folder's lock, after its stages' orphans
+/// have exited.
 fn is_being_written(path: &Path, name: &OsStr) -> bool {
     if !writer_pid(name).is_some_and(is_running) {
         return false;

@@ -51,7 +51,9 @@ pub struct PairParams {
     /// off with fitness 0.01-0.3 until cellscan ICP's guard reran them locally); with the local
     /// bound the bench takes half the iterations (1513 -> 757) for the same poses (0.050° /
     /// 0.28 mm -> 0.048° / 0.28 mm), the 8-view set-up over seeds 11-14 and the eye-to-hand rig
-    /// end the same within 0.005°. Set it for view sets whose starts are far off.
+    /// end the same within 0.005°. Set it for view sets whose starts are far off (library only, not
+    /// in the view-set file yet). It acts on the pairs registered on the views' pyramids, as all are
+    /// unless a view's spacing cannot be measured (then each pair runs cellscan ICP's own schedule).
     pub wide_first_stage: bool,
 }
 

@@ -9,16 +9,17 @@
 //! bias of partial overlaps, which no kernel fully removes at the finest bound.
 
 use crate::Prepared;
-use cellscan_cloud::KnnLists;
-use cellscan_geom::Vec3;
+use cellscan_cloud::{KnnLists, Neighbor, SpatialIndex};
+use cellscan_geom::{Point3f, Vec3};
 use rayon::prelude::*;
 
 /// The one-sidedness ratio of every point of `prepared` (normals needed; 0 without them or for a
-/// point with no other neighbour).
+/// point with no other neighbour), each point's `k` nearest searched in its index.
 pub(crate) fn one_sidedness(prepared: &Prepared, k: usize) -> Vec<f32> {
     let k = k.min(prepared.cloud.len()).max(2);
-    let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
-    one_sidedness_from_lists(prepared, &lists, k)
+    ratios(prepared, |_, p, out| {
+        prepared.index.knn_within(p, k, f32::INFINITY, out)
+    })
 }
 
 /// [`one_sidedness`] from each point's first `k` neighbours in `lists` (built from `prepared`).
@@ -27,21 +28,35 @@ pub(crate) fn one_sidedness_from_lists(
     lists: &KnnLists,
     k: usize,
 ) -> Vec<f32> {
+    if lists.len() != prepared.cloud.len() {
+        return vec![0.0; prepared.cloud.len()];
+    }
+    let k = k.min(prepared.cloud.len()).max(2);
+    ratios(prepared, |i, _, out| {
+        out.clear();
+        out.extend_from_slice(lists.of(i, k));
+    })
+}
+
+/// Each point's ratio, its neighbours written into the buffer by `neighbours(i, p, buffer)`.
+fn ratios(
+    prepared: &Prepared,
+    neighbours: impl Fn(usize, &Point3f, &mut Vec<Neighbor>) + Sync,
+) -> Vec<f32> {
     let (cloud, normals) = (
         &prepared.cloud,
         prepared.cloud.normals.as_deref().unwrap_or(&[]),
     );
-    if normals.len() != cloud.len() || lists.len() != cloud.len() {
+    if normals.len() != cloud.len() {
         return vec![0.0; cloud.len()];
     }
-    let k = k.min(cloud.len()).max(2);
     cloud
         .positions
         .par_iter()
         .zip(normals.par_iter())
         .enumerate()
-        .map(|(i, (p, n))| {
-            let out = lists.of(i, k);
+        .map_init(Vec::new, |out, (i, (p, n))| {
+            neighbours(i, p, out);
             if out.len() < 2 {
                 return 0.0;
             }

@@ -361,7 +361,6 @@ pub(crate) fn align_cellscan_prepared(
     .run())
 }
 
-/// The RMS distance of a cloud's points from their centroid, metres.
 /// cellscan ICP's local bound for pyramids whose coarsest voxel is `coarsest_voxel_m`: 5 voxels,
 /// what a start with an error of a few voxels needs (the guard of step 6; the wide bound is the
 /// source's RMS radius).
@@ -422,6 +421,7 @@ impl Spread {
     }
 }
 
+/// A cloud's centroid and the RMS distance of its points from it, metres.
 fn centroid_and_rms_radius(cloud: &PointCloud) -> (cellscan_geom::Vec3, f64) {
     let n = cloud.len().max(1) as f64;
     let c = cloud

@@ -4,10 +4,15 @@
 
 use crate::correspondence::quantile;
 use crate::{Error, Prepared};
-use cellscan_cloud::{KnnLists, Neighbor, SpatialIndex};
-use cellscan_filter::{MeanFilterMode, mean_filter_from_lists};
+use cellscan_cloud::{KnnLists, Neighbor, PointCloud, SpatialIndex};
+use cellscan_filter::{
+    MeanFilterMode, MeanFilterParams, Neighborhood, mean_filter, mean_filter_from_lists,
+};
 use cellscan_geom::{Mat3, Point3f, Vec3, Vec3f};
 use rayon::prelude::*;
+
+/// The smallest `k` whose lists hold the noise test's second neighbourhood, `(k / 4).max(5)`.
+const MIN_LISTED_K: usize = 5;
 
 /// A cloud's points projected onto their local planes, with the noise that removed.
 #[derive(Debug, Clone)]
@@ -31,8 +36,36 @@ impl Denoised {
     /// # Errors
     /// [`Error::Cloud`] when the filter or the index fails (no normals, an empty cloud).
     pub fn new(prepared: &Prepared, k: usize) -> Result<Self, Error> {
-        let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
-        Self::from_lists(prepared, &lists)
+        if k >= MIN_LISTED_K && KnnLists::fit(prepared.cloud.len(), k) {
+            let lists = KnnLists::build(&prepared.cloud.positions, &prepared.index, k);
+            Self::from_lists(prepared, &lists)
+        } else {
+            Self::searched(prepared, k)
+        }
+    }
+
+    /// [`Denoised::new`] for clouds too big to keep their lists: each estimate searches again.
+    fn searched(prepared: &Prepared, k: usize) -> Result<Self, Error> {
+        let k = k.min(prepared.cloud.len()).max(1);
+        let search = |p: &Point3f, k: usize, out: &mut Vec<Neighbor>| {
+            prepared.index.knn_within(p, k, f32::INFINITY, out)
+        };
+        let growth = sample_sigma(prepared, |_, p, out| search(p, k, out))
+            / sample_sigma(prepared, |_, p, out| search(p, (k / 4).max(5), out)).max(1e-12);
+        let one_sided = crate::border::one_sidedness(prepared, k);
+        let mut cloud = prepared.cloud.clone();
+        let params = MeanFilterParams {
+            neighborhood: Neighborhood::Knn { k },
+            mode: MeanFilterMode::AlongNormal,
+        };
+        mean_filter(&mut cloud, &prepared.index, &params)?;
+        let (prepared, noise_m) = projected(prepared, cloud)?;
+        Ok(Self {
+            prepared,
+            noise_m,
+            growth,
+            one_sided,
+        })
     }
 
     /// [`Denoised::new`] with each point's `lists.k()` nearest neighbours searched before
@@ -42,8 +75,18 @@ impl Denoised {
     /// As [`Denoised::new`], and for lists of another cloud.
     pub fn from_lists(prepared: &Prepared, lists: &KnnLists) -> Result<Self, Error> {
         let k = lists.k();
-        let growth = sample_sigma(prepared, lists, k)
-            / sample_sigma(prepared, lists, (k / 4).max(5)).max(1e-12);
+        if k < MIN_LISTED_K {
+            // The noise test compares k with (k / 4).max(5) neighbours: lists this short lack them.
+            return Self::searched(prepared, k);
+        }
+        let listed = |k: usize| {
+            move |i: usize, _: &Point3f, out: &mut Vec<Neighbor>| {
+                out.clear();
+                out.extend_from_slice(lists.of(i, k));
+            }
+        };
+        let growth = sample_sigma(prepared, listed(k))
+            / sample_sigma(prepared, listed((k / 4).max(5))).max(1e-12);
         let one_sided = crate::border::one_sidedness_from_lists(prepared, lists, k);
         let (prepared, noise_m) = along_normal(prepared, lists)?;
         Ok(Self {
@@ -57,17 +100,21 @@ impl Denoised {
 
 /// `1.4826 · median |nᵀ (c − p)|` over at most ~2000 evenly spaced points, `c` the centroid of the
 /// `k` nearest (0 without normals).
-fn sample_sigma(prepared: &Prepared, lists: &KnnLists, k: usize) -> f64 {
+fn sample_sigma(
+    prepared: &Prepared,
+    neighbours: impl Fn(usize, &Point3f, &mut Vec<Neighbor>),
+) -> f64 {
     let (cloud, normals) = (
         &prepared.cloud,
         prepared.cloud.normals.as_deref().unwrap_or(&[]),
     );
     let stride = cloud.len().div_ceil(2000).max(1);
-    let moves: Vec<f64> = (0..normals.len().min(cloud.len()).min(lists.len()))
+    let mut out = Vec::new();
+    let moves: Vec<f64> = (0..normals.len().min(cloud.len()))
         .step_by(stride)
         .filter_map(|i| {
             let p = &cloud.positions[i];
-            let out = lists.of(i, k);
+            neighbours(i, p, &mut out);
             if out.is_empty() {
                 return None;
             }
@@ -102,6 +149,11 @@ pub(crate) fn along_normal(
 ) -> Result<(Prepared, f64), Error> {
     let mut cloud = prepared.cloud.clone();
     mean_filter_from_lists(&mut cloud, lists, lists.k(), MeanFilterMode::AlongNormal)?;
+    projected(prepared, cloud)
+}
+
+/// `cloud` (the points of `prepared` moved) as a prepared cloud, with the noise `σ̂` of the moves.
+fn projected(prepared: &Prepared, cloud: PointCloud) -> Result<(Prepared, f64), Error> {
     let moves: Vec<f64> = cloud
         .positions
         .iter()
@@ -200,6 +252,23 @@ mod tests {
 
     fn lists(p: &Prepared, k: usize) -> KnnLists {
         KnnLists::build(&p.cloud.positions, &p.index, k)
+    }
+
+    #[test]
+    fn searched_and_listed_analyses_agree() {
+        let noisy = plane(0.0007);
+        let listed = Denoised::from_lists(&noisy, &lists(&noisy, 24)).unwrap();
+        let searched = Denoised::searched(&noisy, 24).unwrap();
+        assert_eq!(
+            listed.prepared.cloud.positions,
+            searched.prepared.cloud.positions
+        );
+        assert_eq!(listed.one_sided, searched.one_sided);
+        assert_eq!(
+            (listed.noise_m, listed.growth),
+            (searched.noise_m, searched.growth)
+        );
+        assert!(listed.noise_m > 1e-4, "{}", listed.noise_m);
     }
 
     /// A 60 × 60 grid on z = 0 with 1 mm spacing, z with seeded Gaussian noise of σ = `amp`.

@@ -93,7 +93,8 @@ impl Prepared {
     }
 
     /// [`Prepared::with_attributes`] recomputing every attribute asked for, the normals from one
-    /// k-nearest search of every point, returned for other estimates of the same cloud.
+    /// k-nearest search of every point, returned for other estimates of the same cloud (points ×
+    /// `knn` entries: for clouds whose lists [`KnnLists::fit`]).
     ///
     /// # Errors
     /// As [`Prepared::with_attributes`].
@@ -243,19 +244,24 @@ impl Pyramid {
                 },
                 _ => params.prepare,
             };
-            // The finest level's normals and its denoised analysis read one k-nearest search.
-            let (prepared, denoised) =
-                if l == last && prepare.denoise_finest && params.needs.normals {
-                    let (prepared, lists) =
-                        Prepared::with_listed_attributes(level, params.needs, &prepare)?;
-                    let denoised = Denoised::from_lists(&prepared, &lists)?;
-                    (prepared, Some(denoised))
+            // The finest level's normals and its denoised analysis read one k-nearest search (when
+            // its lists fit in memory).
+            let finest_denoised = l == last && prepare.denoise_finest && params.needs.normals;
+            let (prepared, denoised) = if finest_denoised && KnnLists::fit(level.len(), prepare.knn)
+            {
+                let (prepared, lists) =
+                    Prepared::with_listed_attributes(level, params.needs, &prepare)?;
+                let denoised = Denoised::from_lists(&prepared, &lists)?;
+                (prepared, Some(denoised))
+            } else {
+                let prepared = Prepared::with_attributes(level, params.needs, true, &prepare)?;
+                let denoised = if finest_denoised {
+                    Some(Denoised::new(&prepared, prepare.knn)?)
                 } else {
-                    (
-                        Prepared::with_attributes(level, params.needs, true, &prepare)?,
-                        None,
-                    )
+                    None
                 };
+                (prepared, denoised)
+            };
             levels.push(Level::new(voxel_m, prepared, denoised));
         }
         Ok(Self { levels })

@@ -8,8 +8,8 @@
 //!
 //! "At once" still takes the child a moment, and a runner started right after the kill could
 //! sweep the folder while the orphan is writing its last temporary file. So each child also holds
-//! the job's stage lock (`<output>/.cellscan/stage.lock`) while it lives, and a runner waits for
-//! that lock before it sweeps.
+//! the job's stage lock (`<output>/.cellscan/stage.lock`, shared) while it lives, and a runner
+//! waits for that lock (exclusive: until no child holds it) before it sweeps.
 
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -46,7 +46,7 @@ pub fn exit_with_runner() {
     if let Some(path) = std::env::var_os(STAGE_LOCK) {
         // Best effort: without the lock a runner's sweep only loses the wait for this child.
         if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path)
-            && file.try_lock().is_ok()
+            && file.try_lock_shared().is_ok()
         {
             let _ = HELD_STAGE_LOCK.set(file);
         }
