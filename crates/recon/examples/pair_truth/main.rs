@@ -8,7 +8,9 @@
 //!
 //! The views are the `multiview` bench's (10 views of the door cell on a 0.35 m hemisphere, thinned
 //! to 100k points, preprocessed at 0.8 mm), or with `--small` the 8-view test's (212 x 120 pixels,
-//! preprocessed at 3 mm). Options switch one thing at a time:
+//! preprocessed at 3 mm), or with `--full V` 8 views at 848 x 480, all points, preprocessed at
+//! V m (the finest level's noise and growth, the denoise gate's inputs, go to stderr). Options
+//! switch one thing at a time:
 //! `--clean-source` (the source views without noise), `--no-noise` (no view noise), `--no-quant`,
 //! `--no-dropout`, `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
 //! `--fine-only` (only the finest stage, bounded at its 3 voxels), `--tol X` (finest step tolerance,
@@ -49,6 +51,7 @@ type Res<T> = Result<T, Box<dyn std::error::Error>>;
 struct Opts {
     seed: u64,
     small: bool,
+    full: Option<f64>,
     clean_source: bool,
     true_normals: bool,
     probe: bool,
@@ -66,6 +69,7 @@ fn opts() -> Res<Opts> {
     let mut o = Opts {
         seed: 1,
         small: false,
+        full: None,
         clean_source: false,
         true_normals: false,
         probe: false,
@@ -84,6 +88,7 @@ fn opts() -> Res<Opts> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--small" => o.small = true,
+            "--full" => o.full = Some(value(&mut it, a)?),
             "--clean-source" => o.clean_source = true,
             "--true-normals" => o.true_normals = true,
             "--probe" => o.probe = true,
@@ -139,9 +144,11 @@ pub(crate) fn simulate(o: &Opts, noise: DepthNoise) -> Res<cellscan_sim::ViewSet
     sim.camera.noise = noise;
     if o.small {
         sim.camera.intrinsics = sim.camera.intrinsics.scaled(212, 120);
+    } else if o.full.is_some() {
+        sim.camera.intrinsics = sim.camera.intrinsics.scaled(848, 480);
     }
     sim.plan = ViewPlan::Hemisphere {
-        count: if o.small { 8 } else { 10 },
+        count: if o.small || o.full.is_some() { 8 } else { 10 },
         radius_m: 0.35,
         min_elevation_deg: 50.0,
         max_elevation_deg: 80.0,
@@ -159,7 +166,9 @@ fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
         .map(|v| v.world_from_camera)
         .collect();
     let mut pre = Preprocess::default();
-    if !o.small {
+    if let Some(v) = o.full {
+        pre.voxel_m = Some(v);
+    } else if !o.small {
         pre.voxel_m = Some(0.0008);
     }
     let clouds = simulated
@@ -167,7 +176,7 @@ fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
         .par_iter()
         .map(|v| {
             let c = &v.cloud_in_camera;
-            let c = if o.small {
+            let c = if o.small || o.full.is_some() {
                 c.clone()
             } else {
                 let n = c.len().min(100_000);
@@ -234,6 +243,18 @@ fn main() -> Res<()> {
         }
     }
     let clean_pyr = clean_pyr.filter(|_| o.clean_source);
+    for (k, p) in pyr.iter().enumerate().take(3) {
+        if let Some(l) = p.levels.last() {
+            let kk = c.prepare.finest_knn.unwrap_or(c.prepare.knn);
+            let d = Denoised::new(&l.prepared, kk)?;
+            eprintln!(
+                "view {k} finest: noise {:.3} mm ({:.2} voxels), growth {:.2}",
+                d.noise_m * 1e3,
+                d.noise_m / v,
+                d.growth
+            );
+        }
+    }
     // Each view as a target with its finest level projected onto its local planes.
     let projected: Vec<Pyramid> = pyr
         .iter()

@@ -50,7 +50,7 @@ pub(crate) fn recon(o: &Opts) -> Res<()> {
         .iter()
         .enumerate()
         .map(|(k, t)| {
-            if o.small {
+            if o.small || o.full.is_some() {
                 let (r, d) = (3.0 * rng.uniform().sqrt(), 0.01 * rng.uniform().sqrt());
                 let (axis, along) = (rng.unit(), rng.unit());
                 t * Iso3::new(along * d, axis * r.to_radians())
@@ -71,7 +71,7 @@ pub(crate) fn recon(o: &Opts) -> Res<()> {
         .enumerate()
         .map(|(k, (v, s))| {
             let c = &v.cloud_in_camera;
-            let c = if o.small {
+            let c = if o.small || o.full.is_some() {
                 c.clone()
             } else {
                 PointCloud::from_positions(
@@ -85,7 +85,9 @@ pub(crate) fn recon(o: &Opts) -> Res<()> {
         .collect();
     let mut set = cellscan_recon::ViewSet::from_clouds(views);
     let mut params = ReconParams::default();
-    if !o.small {
+    if let Some(v) = o.full {
+        params.voxel_m = v;
+    } else if !o.small {
         set.preprocess.voxel_m = Some(0.0008);
         params.fusion.voxel_m = Some(0.002);
     }
