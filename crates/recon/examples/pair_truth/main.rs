@@ -13,6 +13,7 @@
 //! switch one thing at a time:
 //! `--clean-source` (the source views without noise), `--no-noise` (no view noise), `--no-quant`,
 //! `--no-dropout`, `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
+//! `--max-growth X` (the denoise gate's growth bound, default 1.5),
 //! `--fine-only` (only the finest stage, bounded at its 3 voxels), `--tol X` (finest step tolerance,
 //! voxels), `--iters N`, `--knn K` (finest normals), `--no-border`, `--no-kernel`,
 //! `--residual sym|frozen|plane|gicp`, `--voxel M`, `--no-denoise` (the finest stage on the views
@@ -110,6 +111,7 @@ fn opts() -> Res<Opts> {
             "--no-kernel" => o.params.fine_kernel_kappa = None,
             "--voxel" => o.params.voxel_m = Some(value(&mut it, a)?),
             "--offset" => o.offset_deg = value(&mut it, a)?,
+            "--max-growth" => o.params.denoise_max_growth = value(&mut it, a)?,
             "--no-denoise" => {
                 o.params.denoise_min_noise = None;
                 o.params.prepare.denoise_finest = false;
