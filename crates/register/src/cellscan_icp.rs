@@ -52,7 +52,10 @@ pub struct CellscanParams {
     /// moves of step 4a) exceeds this many finest voxels, both are projected onto their local planes.
     /// Default `Some(0.1)`; `None`: never (nor step 4b).
     pub denoise_min_noise: Option<f64>,
-    /// ... and when on both the moves are noise, not curvature: [`crate::Denoised::growth`] below this. Default 1.5.
+    /// ... and when on both the moves are noise, not curvature: [`crate::Denoised::growth`] below this. Default 2.0
+    /// (1.5 refused dense 848x480 views, whose noise of 0.6-0.7 finest voxels alone gives 1.57-1.69, and
+    /// left their k = 20 normals ~20° off: 8 views at 2 mm, seeds 11/12, 0.136/1.23 and 0.091/1.18 deg/mm
+    /// against 0.065/0.35 and 0.067/0.59; 212x120 views, 1.24-1.34, unchanged).
     pub denoise_max_growth: f64,
     /// A scan against a model (step 4b of `cellscan_icp.md`): when the target is noise-free (its
     /// noise at most [`CellscanParams::denoise_min_noise`] voxels) and the source noisy, the finest
@@ -97,7 +100,7 @@ impl Default for CellscanParams {
             kernel_kappa: 3.0,
             fine_kernel_kappa: Some(3.0),
             denoise_min_noise: Some(0.1),
-            denoise_max_growth: 1.5,
+            denoise_max_growth: 2.0,
             model_knn: Some(40),
             kernel_floor: 0.5,
             min_level_points: 200,
