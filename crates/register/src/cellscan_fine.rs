@@ -95,27 +95,15 @@ pub(crate) fn target_border(target: &Pyramid, params: &CellscanParams) -> Option
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cellscan_cloud::{Attributes, PointCloud};
-    use cellscan_geom::Point3f;
 
     /// A one-level pyramid: a 60 × 60 grid with 1 mm spacing, z noise of σ = `amp` (seed `seed`).
     fn grid(amp: f32, seed: u64) -> Pyramid {
-        let mut rng = cellscan_sim::Rng::new(seed);
-        let pts = (0..3600)
-            .map(|i| {
-                let (x, y) = ((i % 60) as f32 * 1e-3, (i / 60) as f32 * 1e-3);
-                Point3f::new(x, y, amp * rng.normal() as f32)
-            })
-            .collect();
-        let needs = Attributes {
-            normals: true,
-            ..Attributes::default()
-        };
-        let p = crate::PrepareParams::default();
-        let prepared =
-            Prepared::with_attributes(PointCloud::from_positions(pts), needs, true, &p).unwrap();
         Pyramid {
-            levels: vec![Level::new(1e-3, prepared, None)],
+            levels: vec![Level::new(
+                1e-3,
+                crate::denoise::tests::noisy_plane(amp, seed),
+                None,
+            )],
         }
     }
 

@@ -205,6 +205,17 @@ pub fn align_cellscan_pyramids(
         params,
     )?;
     let spread = Spread::of(&s0.prepared.cloud);
+    let local_run = || {
+        run_levels(
+            target,
+            source,
+            &fine,
+            0..n,
+            init_target_from_source,
+            local,
+            params,
+        )
+    };
     if wide_bound
         && n > 1
         && spread.moved(&init_target_from_source, &coarse.target_from_source) > local
@@ -214,15 +225,7 @@ pub fn align_cellscan_pyramids(
         // The wide bound dragged the source away from overlap: the rest of the wide run would
         // only refine a wrong pose (measured on the `multiview` bench: a quarter of its pairs,
         // fitness 0.01-0.3 against 0.5-0.7 from the local run).
-        let mut near = run_levels(
-            target,
-            source,
-            &fine,
-            0..n,
-            init_target_from_source,
-            local,
-            params,
-        )?;
+        let mut near = local_run()?;
         near.iterations += coarse.iterations;
         return Ok(near);
     }
@@ -244,15 +247,7 @@ pub fn align_cellscan_pyramids(
     if !wide_bound || spread.moved(&init_target_from_source, &wide.target_from_source) <= local {
         return Ok(wide);
     }
-    let mut near = run_levels(
-        target,
-        source,
-        &fine,
-        0..n,
-        init_target_from_source,
-        local,
-        params,
-    )?;
+    let mut near = local_run()?;
     near.iterations += wide.iterations;
     let better =
         near.fitness > wide.fitness || (near.fitness == wide.fitness && near.rmse_m < wide.rmse_m);

@@ -246,7 +246,7 @@ fn plane_fit(points: &[Point3f], nb: &[Neighbor]) -> Option<(Vec3, Vec3)> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use cellscan_cloud::{Attributes, PointCloud};
 
@@ -273,7 +273,12 @@ mod tests {
 
     /// A 60 × 60 grid on z = 0 with 1 mm spacing, z with seeded Gaussian noise of σ = `amp`.
     fn plane(amp: f32) -> Prepared {
-        let mut rng = cellscan_sim::Rng::new(7);
+        noisy_plane(amp, 7)
+    }
+
+    /// [`plane`] with noise from `seed` (also the fixture of `cellscan_fine`'s tests).
+    pub(crate) fn noisy_plane(amp: f32, seed: u64) -> Prepared {
+        let mut rng = cellscan_sim::Rng::new(seed);
         let pts = (0..3600)
             .map(|i| {
                 let (x, y) = ((i % 60) as f32 * 1e-3, (i / 60) as f32 * 1e-3);

@@ -61,6 +61,19 @@ pub fn exit_with_runner() {
         });
 }
 
+/// Opens (creating it if needed, never truncating) the lock file at `path`.
+///
+/// # Errors
+/// The file cannot be opened or created.
+pub(crate) fn open_lock_file(path: &Path) -> Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))
+}
+
 /// Waits until no stage of an earlier run writes into `output` any more (an orphan of a killed
 /// runner exits within moments), at most [`ORPHAN_WAIT`]; returns whether none does. Call it
 /// holding the output folder's run lock, so that no new stage starts meanwhile.
@@ -68,13 +81,7 @@ pub fn exit_with_runner() {
 /// # Errors
 /// The stage lock file cannot be created.
 pub fn wait_for_orphans(output: &Path) -> Result<bool> {
-    let path = stage_lock_path(output);
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .with_context(|| format!("opening {}", path.display()))?;
+    let file = open_lock_file(&stage_lock_path(output))?;
     let begun = Instant::now();
     loop {
         match file.try_lock() {

@@ -8,7 +8,7 @@
 //! ([`super::child`]); one run at a time holds the output folder (`.cellscan/lock`), and it
 //! sweeps the temporary files a killed writer left before it starts.
 
-use super::child::{run_tied, wait_for_orphans};
+use super::child::{open_lock_file, run_tied, wait_for_orphans};
 use super::file::Job;
 use super::plan::{STAGES, plan};
 use super::progress::{StageProgress, progress_path};
@@ -158,12 +158,7 @@ pub fn run_job(job: &Job, opts: RunOptions) -> Result<Vec<StageOutcome>> {
 /// Holds `<output>/.cellscan/lock` for the run (released when the process ends, however it ends).
 fn lock_output(output: &Path) -> Result<std::fs::File> {
     let path = output.join(".cellscan").join("lock");
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .with_context(|| format!("opening {}", path.display()))?;
+    let file = open_lock_file(&path)?;
     match file.try_lock() {
         Ok(()) => Ok(file),
         Err(std::fs::TryLockError::WouldBlock) => Err(crate::exit::BadInput(format!(
