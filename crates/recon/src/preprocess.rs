@@ -70,11 +70,17 @@ pub fn preprocess_points(
         needed: MIN_VIEW_POINTS,
     };
     let mut cloud = cloud.clone();
-    if params.min_depth_m > 0.0 || params.max_depth_m.is_finite() {
+    let max_range_m = match params.max_depth_ratio {
+        Some(ratio) => params
+            .max_depth_m
+            .min(ratio * median_range_m(&cloud, params)),
+        None => params.max_depth_m,
+    };
+    if params.min_depth_m > 0.0 || max_range_m.is_finite() {
         let crop = RangeCropParams {
             sensor_in_cloud: Point3::origin(),
             min_range_m: params.min_depth_m,
-            max_range_m: params.max_depth_m,
+            max_range_m,
         };
         let keep = crop_range(&cloud, &crop).map_err(filter_err(what))?;
         cloud = cloud.select(&keep).map_err(|_| few(&cloud))?;
@@ -102,6 +108,23 @@ pub fn preprocess_points(
         }
     }
     Ok(cloud)
+}
+
+/// The median distance from the camera of the points within the absolute depth limits (infinite
+/// when there are none, so that the relative limit then cuts nothing).
+fn median_range_m(cloud: &PointCloud, params: &Preprocess) -> f64 {
+    let (lo, hi) = (params.min_depth_m, params.max_depth_m);
+    let mut ranges: Vec<f64> = cloud
+        .positions
+        .iter()
+        .map(|p| f64::from(p.coords.norm()))
+        .filter(|&r| r >= lo && r <= hi)
+        .collect();
+    if ranges.is_empty() {
+        return f64::INFINITY;
+    }
+    let mid = ranges.len() / 2;
+    *ranges.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 #[cfg(test)]
@@ -133,6 +156,23 @@ mod tests {
             normals.iter().all(|n| n.z < -0.99),
             "normals face the camera at the origin"
         );
+        // A background 4 times as far as the plane: dropped by the relative limit, kept without it.
+        let mut pts = cloud.positions.clone();
+        pts.pop();
+        for i in 0..10 {
+            for j in 0..20 {
+                pts.push(Point3f::new(i as f32 * 0.004, j as f32 * 0.004, 2.0));
+            }
+        }
+        let far = PointCloud::from_positions(pts);
+        let cut = preprocess_points(&far, &Preprocess::default(), Some(0.004), "far").unwrap();
+        assert!(cut.positions.iter().all(|p| p.z < 1.0));
+        let off = Preprocess {
+            max_depth_ratio: None,
+            ..Preprocess::default()
+        };
+        let kept = preprocess_points(&far, &off, Some(0.004), "far").unwrap();
+        assert!(kept.positions.iter().any(|p| p.z > 1.9));
         let tiny = PointCloud::from_positions(vec![Point3f::new(0.0, 0.0, 1.0); 5]);
         assert!(matches!(
             preprocess_view(&tiny, &Preprocess::default(), None, "tiny"),

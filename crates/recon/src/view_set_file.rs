@@ -38,6 +38,7 @@ struct RawSet {
 struct RawPreprocess {
     min_depth: Option<Value>,
     max_depth: Option<Value>,
+    max_depth_ratio: Option<f64>,
     depth_stride: Option<u32>,
     voxel: Option<Value>,
     outliers: Option<RawOutliers>,
@@ -289,6 +290,17 @@ fn preprocess(ctx: &Ctx, raw: Option<&RawPreprocess>) -> Result<Preprocess, Erro
     }
     if p.min_depth_m > p.max_depth_m {
         return Err(ctx.err("preprocess.min_depth", "is beyond max_depth"));
+    }
+    match raw.max_depth_ratio {
+        Some(0.0) => p.max_depth_ratio = None,
+        Some(r) if r.is_finite() && r >= 1.0 => p.max_depth_ratio = Some(r),
+        Some(r) => {
+            return Err(ctx.err(
+                "preprocess.max_depth_ratio",
+                format!("{r} is not 0 (off) or at least 1"),
+            ));
+        }
+        None => {}
     }
     if let Some(s) = raw.depth_stride {
         if s == 0 {

@@ -19,7 +19,9 @@ fn offset(rng: &mut Rng, rotation_deg: f64, translation_m: f64) -> Iso3 {
 
 #[test]
 fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
-    let sim = door_sim(8, 0.0, 0.0);
+    // The D435i's own 848x480 depth stream (at 212x120 a pixel is 2.3 mm wide on the part).
+    let mut sim = door_sim(8, 0.0, 0.0);
+    sim.camera.intrinsics = builtin("door_cell").unwrap().camera.intrinsics;
     let simulated = simulate_views(&sim, 11).unwrap();
     let truth: Vec<Iso3> = simulated
         .views
@@ -63,13 +65,13 @@ fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
         result.edges.len(),
         result.timing
     );
-    // Measured (seed 11/5, 212x120 views, 3 mm voxel): 4.96 deg / 24.6 mm -> 0.103 deg / 0.54 mm
-    // with all 28 pairs and up to 3 refining passes; noise seeds 12, 13, 14: 0.17 / 0.99, 0.19 /
-    // 0.51, 0.18 / 0.94 (before the denoised finest stage of `denoised_cellscan`: 0.091 / 0.53,
-    // 0.19 / 0.83, 0.20 / 0.67, 0.20 / 1.16). The 0.1 deg / 0.3 mm is not reached: the
-    // pairs' own error from the camera noise (the same from the true pose, different per noise
-    // seed; `examples/pair_truth.rs --small`) is 0.05-0.2 deg and 0.2-1 mm, see the crate README.
-    assert!(after.0 < 0.2 && after.1 < 1.0, "{after:?}");
+    // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.083° / 0.32 mm; noise
+    // seeds 12, 13, 14: 0.048 / 0.40, 0.044 / 0.36, 0.059 / 0.48 (translations at the cameras,
+    // 0.35 m from the part). Without the relative depth limit (`Preprocess::max_depth_ratio`) the
+    // floor 1.3-2.4 m away steered the pairs: 0.24 / 1.17, 1.10 / 5.91, 0.35 / 2.04, 0.27 / 1.47.
+    // At 212x120: 0.10-0.19° / 0.54-0.95 mm. The 0.1° holds on all four seeds, its 0.3 mm
+    // on none (0.32-0.48 mm: the rotation error times the 0.35 m to the part).
+    assert!(after.0 < 0.1 && after.1 < 0.6, "{after:?}");
     assert!(after.0 < before.0 / 20.0 && after.1 < before.1 / 20.0);
 }
 

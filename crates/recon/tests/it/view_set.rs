@@ -62,6 +62,7 @@ fn eye_in_hand_json_with_a_vendor_convention_and_a_pose_file() {
     );
     assert_eq!(set.preprocess.voxel_m, Some(0.003));
     assert_eq!(set.preprocess.max_depth_m, 1.2);
+    assert_eq!(set.preprocess.max_depth_ratio, Some(3.0), "the default");
     let base_from_flange = RobotConvention::Dobot.to_iso([0.4, 0.0, 0.3, 180.0, 0.0, 90.0]);
     assert!(close(
         &set.views[0].world_from_camera,
@@ -157,6 +158,21 @@ fn errors_name_the_file_and_the_field() {
     assert_eq!(field, "views[0].world_from_camera");
     let (field, _) = field_error(r#"{"unit": "parsec", "views": []}"#);
     assert_eq!(field, "unit");
+    let ratio = |r: &str| {
+        format!(
+            r#"{{"unit": "m", "preprocess": {{"max_depth_ratio": {r}}},
+                "views": [{{"cloud": "v0.ply", "world_from_camera": {{"matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}}}]}}"#
+        )
+    };
+    let (field, reason) = field_error(&ratio("0.5"));
+    assert_eq!(field, "preprocess.max_depth_ratio");
+    assert!(reason.contains("0.5"), "{reason}");
+    let dir = tempfile::tempdir().unwrap();
+    cloud_file(dir.path());
+    for (text, expected) in [("0", None), ("2.5", Some(2.5))] {
+        let set = ViewSet::load(&write(dir.path(), "r.json", &ratio(text))).unwrap();
+        assert_eq!(set.preprocess.max_depth_ratio, expected, "{text}");
+    }
     // Unknown fields and bad syntax are syntax errors with the file.
     let dir = tempfile::tempdir().unwrap();
     let file = write(dir.path(), "typo.json", r#"{"unit": "mm", "veiws": []}"#);
