@@ -7,19 +7,20 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-14 03:59, same run, load average 1.9): cellscan 6.56 s (preprocessing 0.79 s,
-//! pairwise 4.77 s: 44 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
-//! ICP's local bound; fusion 1.00 s; 757 ICP iterations), worst relative pose 0.048° / 0.28 mm from
-//! 2.08° / 18.5 mm; Open3D multiway on the same 44 pairs 39.95 s, 3.71° / 10.1 mm: Open3D / cellscan
-//! time 6.09x (03:51: 6.70 s against 40.64 s, 6.06x; 7.06 s against 42.07 s, 5.96x). Before: 02:17 the
-//! same day, 11.96 s against 43.48 s, 3.64x, 1638 iterations; 00:00, 22.9 s, 0.109° / 0.52 mm, 1.74x;
-//! session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass): cellscan 93.5 s, 0.086° /
-//! 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
+//! Measured (2026-12-14 05:44, same run, load average 0.5): cellscan 6.11 s (preprocessing 0.81 s,
+//! pairwise 4.27 s: 43 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
+//! ICP's local bound; fusion 1.03 s; 500 ICP iterations), worst relative pose 0.061° / 0.28 mm from
+//! 2.08° / 18.5 mm; Open3D multiway on the same 43 pairs 39.22 s, 0.52° / 4.67 mm: Open3D / cellscan
+//! time 6.42x. Before the views were cropped at 3x their median range (both sides kept the floor
+//! 1.3-2.4 m away): 6.56 s, 0.048° / 0.28 mm against Open3D's 39.95 s, 3.71° / 10.1 mm (6.09x); 02:17
+//! the same day, 11.96 s against 43.48 s, 3.64x, 1638 iterations; 00:00, 22.9 s, 0.109° / 0.52 mm,
+//! 1.74x; session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass): cellscan 93.5 s,
+//! 0.086° / 0.41 mm; Open3D 111.6 s on the 45 pairs, 1.19x.
 
 use cellscan_cloud::PointCloud;
 use cellscan_geom::{Iso3, Vec3, worst_relative_difference};
 use cellscan_io::{WriteOptions, write_cloud};
-use cellscan_recon::{ReconParams, ViewSet, reconstruct};
+use cellscan_recon::{Preprocess, ReconParams, ViewSet, preprocess_points, reconstruct};
 use cellscan_sim::{PoseNoise, ViewPlan, builtin, simulate_views};
 use std::time::Instant;
 
@@ -69,20 +70,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )
         })
         .collect();
+    // Both sides get the same views: cropped at 3x their median range (the default relative depth
+    // limit, which drops the floor 1.3-2.4 m away), then thinned to 100k points.
+    let crop_only = Preprocess {
+        voxel_m: None,
+        outliers: None,
+        ..Preprocess::default()
+    };
     let views: Vec<PointCloud> = simulated
         .views
         .iter()
         .map(|v| {
-            let keep: Vec<usize> = (0..100_000)
-                .map(|i| i * v.cloud_in_camera.len() / 100_000)
-                .collect();
-            PointCloud::from_positions(
-                keep.iter()
-                    .map(|&i| v.cloud_in_camera.positions[i])
-                    .collect(),
-            )
+            let cropped = preprocess_points(&v.cloud_in_camera, &crop_only, None, "view")?;
+            let keep: Vec<usize> = (0..100_000).map(|i| i * cropped.len() / 100_000).collect();
+            Ok(PointCloud::from_positions(
+                keep.iter().map(|&i| cropped.positions[i]).collect(),
+            ))
         })
-        .collect();
+        .collect::<Result<_, cellscan_recon::Error>>()?;
     let mut set = ViewSet::from_clouds(
         views
             .iter()
@@ -93,6 +98,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     // A voxel under the thinned spacing (~1.6 mm at 0.35 m): the views keep their 100k points.
     set.preprocess.voxel_m = Some(0.0008);
+    set.preprocess.max_depth_ratio = None;
     let mut params = ReconParams::default();
     // The model at 2 mm, about the views' own spacing (the default would be the 0.8 mm above, which
     // merges nothing and only makes a million-point model). Open3D's side does not fuse at all.
