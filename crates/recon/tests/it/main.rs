@@ -3,6 +3,7 @@
 mod accuracy;
 mod hostile;
 mod isolated;
+mod peer_chain;
 mod pose_graph;
 mod reconstruct;
 mod rng;
