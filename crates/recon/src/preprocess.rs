@@ -1,5 +1,6 @@
-//! Per-view preprocessing in the camera frame: range crop, voxel-average downsampling, statistical
-//! outlier removal, and normals oriented to the camera origin (the `cellscan filter` steps).
+//! Per-view preprocessing in the camera frame: range crop (absolute, and relative to the view's
+//! median range), voxel-average downsampling, statistical outlier removal, and normals oriented to
+//! the camera origin (the `cellscan filter` steps, plus the relative crop).
 
 use crate::{Error, Preprocess};
 use cellscan_cloud::{KdTree, PointCloud};
@@ -57,7 +58,7 @@ pub fn preprocess_view(
 ///
 /// # Errors
 /// [`Error::TooFewPoints`] when fewer than [`MIN_VIEW_POINTS`] points are left, [`Error::Filter`]
-/// for a filter's error.
+/// for a filter's error, [`Error::InvalidParameter`] for a `max_depth_ratio` under 1 or not finite.
 pub fn preprocess_points(
     cloud: &PointCloud,
     params: &Preprocess,
@@ -69,13 +70,19 @@ pub fn preprocess_points(
         points: c.len(),
         needed: MIN_VIEW_POINTS,
     };
-    let mut cloud = cloud.clone();
     let max_range_m = match params.max_depth_ratio {
+        Some(ratio) if !(ratio.is_finite() && ratio >= 1.0) => {
+            return Err(Error::InvalidParameter {
+                name: "max_depth_ratio",
+                reason: format!("{ratio} (need at least 1)"),
+            });
+        }
         Some(ratio) => params
             .max_depth_m
-            .min(ratio * median_range_m(&cloud, params)),
+            .min(ratio * median_range_m(cloud, params)),
         None => params.max_depth_m,
     };
+    let mut cloud = cloud.clone();
     if params.min_depth_m > 0.0 || max_range_m.is_finite() {
         let crop = RangeCropParams {
             sensor_in_cloud: Point3::origin(),
@@ -156,15 +163,32 @@ mod tests {
             normals.iter().all(|n| n.z < -0.99),
             "normals face the camera at the origin"
         );
-        // A background 4 times as far as the plane: dropped by the relative limit, kept without it.
-        let mut pts = cloud.positions.clone();
-        pts.pop();
-        for i in 0..10 {
-            for j in 0..20 {
-                pts.push(Point3f::new(i as f32 * 0.004, j as f32 * 0.004, 2.0));
+        let tiny = PointCloud::from_positions(vec![Point3f::new(0.0, 0.0, 1.0); 5]);
+        assert!(matches!(
+            preprocess_view(&tiny, &Preprocess::default(), None, "tiny"),
+            Err(Error::TooFewPoints { .. })
+        ));
+    }
+
+    /// A 40 x 40 plane at 0.5 m (2 mm spacing), and `n_far` points on a grid at `far_z`.
+    fn plane_and(n_far: usize, far_z: f32) -> PointCloud {
+        let mut pts = Vec::new();
+        for i in 0..40 {
+            for j in 0..40 {
+                pts.push(Point3f::new(i as f32 * 0.002, j as f32 * 0.002, 0.5));
             }
         }
-        let far = PointCloud::from_positions(pts);
+        pts.extend(
+            (0..n_far)
+                .map(|k| Point3f::new((k % 20) as f32 * 0.004, (k / 20) as f32 * 0.004, far_z)),
+        );
+        PointCloud::from_positions(pts)
+    }
+
+    #[test]
+    fn points_beyond_the_relative_depth_limit_are_dropped() {
+        // A background 4 times as far as the plane: dropped by the default limit, kept without it.
+        let far = plane_and(200, 2.0);
         let cut = preprocess_points(&far, &Preprocess::default(), Some(0.004), "far").unwrap();
         assert!(cut.positions.iter().all(|p| p.z < 1.0));
         let off = Preprocess {
@@ -173,10 +197,39 @@ mod tests {
         };
         let kept = preprocess_points(&far, &off, Some(0.004), "far").unwrap();
         assert!(kept.positions.iter().any(|p| p.z > 1.9));
-        let tiny = PointCloud::from_positions(vec![Point3f::new(0.0, 0.0, 1.0); 5]);
-        assert!(matches!(
-            preprocess_view(&tiny, &Preprocess::default(), None, "tiny"),
-            Err(Error::TooFewPoints { .. })
-        ));
+        // The median is over the points within the absolute limits: 2000 points at 5 m, beyond
+        // `max_depth`, would otherwise put it there, and the background at 2 m would stay.
+        let mut cloud = plane_and(200, 2.0);
+        cloud
+            .positions
+            .extend(plane_and(2000, 5.0).positions.into_iter().skip(1600));
+        let limited = Preprocess {
+            max_depth_m: 6.0,
+            ..Preprocess::default()
+        };
+        let pulled = preprocess_points(&cloud, &limited, Some(0.004), "far").unwrap();
+        assert!(
+            pulled.positions.iter().any(|p| p.z > 1.9),
+            "median pulled to 5 m"
+        );
+        let limited = Preprocess {
+            max_depth_m: 3.0,
+            ..limited
+        };
+        let with = preprocess_points(&cloud, &limited, Some(0.004), "far").unwrap();
+        assert!(with.positions.iter().all(|p| p.z < 1.0));
+        for bad in [0.5, f64::NAN] {
+            let p = Preprocess {
+                max_depth_ratio: Some(bad),
+                ..Preprocess::default()
+            };
+            assert!(matches!(
+                preprocess_points(&far, &p, None, "far"),
+                Err(Error::InvalidParameter {
+                    name: "max_depth_ratio",
+                    ..
+                })
+            ));
+        }
     }
 }

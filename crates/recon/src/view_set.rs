@@ -88,14 +88,16 @@ pub struct Preprocess {
     pub min_depth_m: f64,
     /// Points farther than this are dropped, metres. Default infinite.
     pub max_depth_m: f64,
-    /// Points farther than this multiple of the view's median range are dropped too. Default
-    /// `Some(3.0)`; `None`: no relative limit. A stereo camera's depth noise grows with the square
-    /// of the range, so such a point carries at least 9 times the noise of the view's median
-    /// point: it is the background (floor, walls), not the part the views look at. At full
-    /// resolution the voxel grid keeps that background dense (a 3 mm voxel averages about 25
-    /// pixels of a D435i's 848x480 at 0.35 m, 1-2 at 1.5 m), and its noise then steered the pairs:
-    /// 8 views of the door cell at 848x480 gave 0.24-1.10° worst relative rotation (seeds 11-14),
-    /// 0.046-0.088° with this limit.
+    /// Points farther than this multiple (at least 1) of the view's median range, among the points
+    /// within the absolute limits, are dropped too. Default `Some(3.0)`; `None`: no relative limit.
+    /// A stereo camera's depth noise grows with the square of the range, so such a point carries
+    /// at least 9 times the noise of the view's median point: it is the background (floor, walls),
+    /// not the part the views look at. At full resolution the voxel grid keeps that background
+    /// dense (a 3 mm voxel averages about 25 pixels of a D435i's 848x480 at 0.35 m, 1-2 at 1.5 m),
+    /// and its noise then steered the pairs: 8 views of the door cell at 848x480 gave 0.24-1.10°
+    /// worst relative rotation (seeds 11-14), 0.044-0.083° with this limit. When something near
+    /// fills more than half a view (a gripper at 0.1 m), the limit falls close behind it and may cut
+    /// the part: turn it off or set `max_depth_m` instead.
     pub max_depth_ratio: Option<f64>,
     /// Use every `stride`-th pixel of depth images. Default 1.
     pub depth_stride: u32,
