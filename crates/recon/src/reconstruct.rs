@@ -27,7 +27,12 @@ pub struct ReconParams {
     /// The pose graph solver.
     pub graph: PoseGraphParams,
     /// The robot poses' uncertainty `(rotation rad, translation m)` for the priors; `None`: no priors
-    /// (then `anchor` is fixed). Default 1° and 5 mm.
+    /// (then `anchor` is fixed). Default 2° and 10 mm: a view set's starts carry the hand-eye
+    /// guess's error too (a few degrees and a centimetre from a drawing), and priors surer than the
+    /// starts pull the views towards them in the directions the pairs constrain least (8 views at
+    /// 848x480 started up to 3° / 10 mm off, seeds 11-14: worst relative translation 0.32-0.48 mm
+    /// with 1° / 5 mm, 0.24-0.42 mm with 2° / 10 mm, 0.22-0.40 mm with no priors). A view no pair
+    /// constrains still stays where the robot put it.
     pub prior_sigma: Option<(f64, f64)>,
     /// A view held at its starting pose. Default `None` (the priors anchor the model).
     pub anchor: Option<usize>,
@@ -54,7 +59,7 @@ impl Default for ReconParams {
             voxel_m: 0.003,
             pairs,
             graph: PoseGraphParams::default(),
-            prior_sigma: Some((1f64.to_radians(), 0.005)),
+            prior_sigma: Some((2f64.to_radians(), 0.01)),
             anchor: None,
             refine: Some((0.2f64.to_radians(), 0.001)),
             refine_passes: 3,

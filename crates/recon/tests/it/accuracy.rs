@@ -65,12 +65,13 @@ fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
         result.edges.len(),
         result.timing
     );
-    // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.083° / 0.32 mm; noise
-    // seeds 12, 13, 14: 0.048 / 0.40, 0.044 / 0.36, 0.059 / 0.48 (translations at the cameras,
-    // 0.35 m from the part). Without the relative depth limit (`Preprocess::max_depth_ratio`) the
-    // floor 1.3-2.4 m away steered the pairs: 0.24 / 1.17, 1.10 / 5.91, 0.35 / 2.04, 0.27 / 1.47.
-    // At 212x120: 0.10-0.19° / 0.54-0.95 mm. The 0.1° holds on all four seeds, its 0.3 mm
-    // on none (0.32-0.48 mm: the rotation error times the 0.35 m to the part).
+    // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.074° / 0.24 mm; noise
+    // seeds 12, 13, 14: 0.051 / 0.35, 0.028 / 0.29, 0.059 / 0.42 (translations at the cameras,
+    // 0.35 m from the part). With the priors at 1° / 5 mm (the default before): 0.083 / 0.32,
+    // 0.048 / 0.40, 0.044 / 0.36, 0.059 / 0.48. Without the relative depth limit
+    // (`Preprocess::max_depth_ratio`) the floor 1.3-2.4 m away steered the pairs: 0.24 / 1.17,
+    // 1.10 / 5.91, 0.35 / 2.04, 0.27 / 1.47. At 212x120: 0.10-0.19° / 0.54-0.95 mm. The issue's
+    // 0.1° holds on all four seeds, its 0.3 mm on seeds 11 and 13 only, so the bound here is 0.6 mm.
     assert!(after.0 < 0.1 && after.1 < 0.6, "{after:?}");
     assert!(after.0 < before.0 / 20.0 && after.1 < before.1 / 20.0);
 }
