@@ -7,11 +7,12 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-14 05:44, same run, load average 0.5): cellscan 6.11 s (preprocessing 0.81 s,
-//! pairwise 4.27 s: 43 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
-//! ICP's local bound; fusion 1.03 s; 500 ICP iterations), worst relative pose 0.061° / 0.28 mm from
-//! 2.08° / 18.5 mm; Open3D multiway on the same 43 pairs 39.22 s, 0.52° / 4.67 mm: Open3D / cellscan
-//! time 6.42x. Before the views were cropped at 3x their median range (both sides kept the floor
+//! Measured (2026-12-14 06:14, same run, load average 0.4-1.3): cellscan 5.75 s (preprocessing 0.80 s,
+//! pairwise 3.94 s: 43 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
+//! ICP's local bound; fusion 1.01 s; 500 ICP iterations), worst relative pose 0.057° / 0.20 mm from
+//! 2.08° / 18.5 mm; Open3D multiway on the same 43 pairs 31.07 s, 0.52° / 4.67 mm: Open3D / cellscan
+//! time 5.40x (the run after: 5.86 s against 33.36 s, 5.69x). With the robot priors at 1° / 5 mm
+//! (05:44): 6.11 s, 0.061° / 0.28 mm against 39.22 s, 6.42x. Before the views were cropped at 3x their median range (both sides kept the floor
 //! 1.3-2.4 m away): 6.56 s, 0.048° / 0.28 mm against Open3D's 39.95 s, 3.71° / 10.1 mm (6.09x); 02:17
 //! the same day, 11.96 s against 43.48 s, 3.64x, 1638 iterations; 00:00, 22.9 s, 0.109° / 0.52 mm,
 //! 1.74x; session 3 (all 45 pairs, finest stage to 1e-3 voxel, one refining pass): cellscan 93.5 s,
