@@ -218,8 +218,9 @@ fn scaled_information(h: &Mat6, sigma_m: f64) -> Option<(Mat6, f64)> {
 ///
 /// The finest level is voxel-averaged again at that spacing and its normals estimated anew, even
 /// for preprocessed views that have normals: using such a view as it is was measured worse (the
-/// peer benchmark's 4-view panel chain (the former `examples/peer_multiway.rs`): 0.17-0.25 deg / 1.0-1.4 mm worst view
-/// against 0.05-0.09 deg / 0.61 mm), for a saving of about 1 s of 30 on the `multiview` bench.
+/// peer benchmark's 4-view panel chain, with the former `examples/peer_multiway.rs`: 0.17-0.25 deg /
+/// 1.0-1.4 mm worst view against 0.05-0.09 deg / 0.61 mm), for a saving of about 1 s of 30 on the
+/// `multiview` bench.
 pub(crate) fn view_pyramids(clouds: &[PointCloud], params: &PairParams) -> Option<Vec<Pyramid>> {
     let c = &params.align.cellscan;
     if params.align.method != Method::Cellscan {

@@ -95,9 +95,9 @@ pub struct Preprocess {
     /// not the part the views look at. At full resolution the voxel grid keeps that background
     /// dense (a 3 mm voxel averages about 25 pixels of a D435i's 848x480 at 0.35 m, 1-2 at 1.5 m),
     /// and its noise then steered the pairs: 8 views of the door cell at 848x480 gave 0.24-1.10°
-    /// worst relative rotation (seeds 11-14), 0.044-0.083° with this limit (priors at 1° / 5 mm). When something near
-    /// fills more than half a view (a gripper at 0.1 m), the limit falls close behind it and may cut
-    /// the part: turn it off or set `max_depth_m` instead.
+    /// worst relative rotation (seeds 11-14), 0.044-0.083° with this limit (priors at 1° / 5 mm).
+    /// When something near fills more than half a view (a gripper at 0.1 m), the limit falls close
+    /// behind it and may cut the part: turn it off or set `max_depth_m` instead.
     pub max_depth_ratio: Option<f64>,
     /// Use every `stride`-th pixel of depth images. Default 1.
     pub depth_stride: u32,

@@ -104,9 +104,11 @@ fn the_panel_chain_ends_5x_closer_than_open3d_multiway() {
     eprintln!(
         "panel chain: worst view {rot:.4} deg / {mm:.3} mm; Open3D multiway {o3d_rot} deg / {o3d_mm} mm"
     );
-    // Measured: 0.032° / 0.40 mm against Open3D's 1.43° / 9.0 mm (45x / 22x).
+    // Measured: 0.032° / 0.40 mm against Open3D's 1.43° / 9.0 mm (45x / 22x). The issue asks 5x;
+    // the dump is seeded, so a bound near the measurement guards against a regression too.
     assert!(
         rot * 5.0 <= o3d_rot && mm * 5.0 <= o3d_mm,
         "{rot} deg, {mm} mm"
     );
+    assert!(rot < 0.06 && mm < 0.8, "{rot} deg, {mm} mm");
 }
