@@ -24,6 +24,7 @@ mod orient_normals;
 mod pca;
 mod radius_outlier;
 mod ransac_plane;
+mod ray_plane_filter;
 mod rng;
 mod statistical_outlier;
 #[cfg(test)]
@@ -55,6 +56,7 @@ pub use radius_outlier::{RadiusOutlierParams, radius_outlier_removal};
 pub use ransac_plane::{
     Plane, PlaneSegmentation, PlaneSegmentationParams, complement, segment_plane,
 };
+pub use ray_plane_filter::{RayPlaneParams, RayPlaneReport, ray_plane_filter};
 pub use statistical_outlier::{StatisticalOutlierParams, statistical_outlier_removal};
 pub use voxel_downsample::{VoxelAnchor, VoxelDownsampleParams, voxel_downsample};
 pub use voxel_stream::VoxelStream;

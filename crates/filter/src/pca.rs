@@ -22,6 +22,8 @@ pub(crate) enum Shape {
 
 /// The covariance of a neighbourhood and its eigen-decomposition.
 pub(crate) struct LocalPca {
+    /// The neighbourhood's centroid `c`, metres.
+    pub centroid: Vector3<f64>,
     /// Population covariance `Σ (p - c)(p - c)ᵀ / n`, m².
     pub covariance: Matrix3<f64>,
     /// Its eigenvalues (ascending) and eigenvectors.
@@ -63,6 +65,7 @@ pub(crate) fn local_pca(points: &[Point3f], query: &Point3f, neighbors: &[Neighb
         Shape::Regular
     };
     LocalPca {
+        centroid: q + mean,
         covariance: cov,
         eigen,
         shape,

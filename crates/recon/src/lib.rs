@@ -43,4 +43,4 @@ pub use reconstruct::{
     ReconParams, Reconstruction, Timing, ViewResult, reconstruct, reconstruct_with_progress,
 };
 pub use se3_jacobian::{adjoint, se3_left_jacobian_inv, se3_right_jacobian_inv};
-pub use view_set::{Preprocess, Rig, ViewSet, ViewSource, ViewSpec};
+pub use view_set::{Preprocess, RAY_PLANE_RADIUS_VOXELS, Rig, ViewSet, ViewSource, ViewSpec};

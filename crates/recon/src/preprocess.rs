@@ -1,13 +1,14 @@
 //! Per-view preprocessing in the camera frame: range crop (absolute, and relative to the view's
-//! median range), voxel-average downsampling, statistical outlier removal, and normals oriented to
-//! the camera origin (the `cellscan filter` steps, plus the relative crop).
+//! median range), the ray-plane filter (depth noise removed along the camera rays), voxel-average
+//! downsampling, statistical outlier removal, and normals oriented to the camera origin (the
+//! `cellscan filter` steps, plus the relative crop and the ray-plane filter).
 
-use crate::{Error, Preprocess};
+use crate::{Error, Preprocess, RAY_PLANE_RADIUS_VOXELS};
 use cellscan_cloud::{KdTree, PointCloud};
 use cellscan_filter::{
-    Neighborhood, NormalOrientation, NormalsParams, RangeCropParams, StatisticalOutlierParams,
-    VoxelAnchor, VoxelDownsampleParams, crop_range, estimate_normals, statistical_outlier_removal,
-    voxel_downsample,
+    Neighborhood, NormalOrientation, NormalsParams, RangeCropParams, RayPlaneParams,
+    StatisticalOutlierParams, VoxelAnchor, VoxelDownsampleParams, crop_range, estimate_normals,
+    ray_plane_filter, statistical_outlier_removal, voxel_downsample,
 };
 use cellscan_geom::Point3;
 
@@ -92,7 +93,20 @@ pub fn preprocess_points(
         let keep = crop_range(&cloud, &crop).map_err(filter_err(what))?;
         cloud = cloud.select(&keep).map_err(|_| few(&cloud))?;
     }
-    if let Some(voxel) = params.voxel_m.or(default_voxel_m) {
+    let voxel_m = params.voxel_m.or(default_voxel_m);
+    if let Some(k) = params.ray_plane_k
+        && cloud.len() >= k
+    {
+        let p = RayPlaneParams {
+            k,
+            max_radius_m: voxel_m.map_or(f64::INFINITY, |v| RAY_PLANE_RADIUS_VOXELS * v),
+            // One plane per voxel-wide patch: the voxel grid keeps no finer detail anyway.
+            cell_m: voxel_m,
+            ..RayPlaneParams::default()
+        };
+        ray_plane_filter(&mut cloud, &p).map_err(filter_err(what))?;
+    }
+    if let Some(voxel) = voxel_m {
         let p = VoxelDownsampleParams {
             voxel_size_m: voxel,
             anchor: VoxelAnchor::FrameOrigin,

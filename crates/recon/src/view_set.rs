@@ -101,6 +101,18 @@ pub struct Preprocess {
     pub max_depth_ratio: Option<f64>,
     /// Use every `stride`-th pixel of depth images. Default 1.
     pub depth_stride: u32,
+    /// The ray-plane filter before the voxel grid ([`cellscan_filter::ray_plane_filter`]): each
+    /// point moved along its camera ray onto the plane of at most this many angular neighbours
+    /// (49: 7 x 7 pixels of a depth image) within [`RAY_PLANE_RADIUS_VOXELS`] voxels, one plane per
+    /// voxel-wide patch of directions. Default `Some(49)`; `None`: off.
+    /// A depth camera's noise is along the ray and as large as the voxel (D435i at 0.52 m: 2.7 mm),
+    /// so the voxel grid alone leaves the surface as thick as before, in layers, and the pairs
+    /// follow that noise. 8 views of the door cell at 848x480 (`examples/pair_truth`, seeds 11-14,
+    /// all 28 pairs registered from the truth): mean pair error 0.036-0.068° without it,
+    /// 0.015-0.020° with it; worst 0.088-0.75° → 0.038-0.050°. 25 neighbours with a plane per point
+    /// gave 0.018-0.020° but a worst relative pose over 0.3 mm on two seeds of four; 81 and 121
+    /// neighbours did as well as 49, with more smoothing.
+    pub ray_plane_k: Option<usize>,
     /// Voxel-average downsampling, metres. Default `None`: [`crate::ReconParams::voxel_m`].
     pub voxel_m: Option<f64>,
     /// Statistical outlier removal `(k, std_ratio)`. Default `Some((20, 2.0))`.
@@ -116,12 +128,18 @@ impl Default for Preprocess {
             max_depth_m: f64::INFINITY,
             max_depth_ratio: Some(3.0),
             depth_stride: 1,
+            ray_plane_k: Some(49),
             voxel_m: None,
             outliers: Some((20, 2.0)),
             normals_k: 20,
         }
     }
 }
+
+/// The ray-plane filter's support radius, in voxels of the view's grid: it smooths at the scale the
+/// grid and the normals (20 neighbours, about 2.5 voxels) keep anyway, no coarser; a view sparser
+/// than that is left as it is.
+pub const RAY_PLANE_RADIUS_VOXELS: f64 = 2.0;
 
 /// The views of one reconstruction.
 #[derive(Debug, Clone, PartialEq)]

@@ -40,6 +40,7 @@ struct RawPreprocess {
     max_depth: Option<Value>,
     max_depth_ratio: Option<f64>,
     depth_stride: Option<u32>,
+    ray_plane_k: Option<usize>,
     voxel: Option<Value>,
     outliers: Option<RawOutliers>,
     normals_k: Option<usize>,
@@ -307,6 +308,17 @@ fn preprocess(ctx: &Ctx, raw: Option<&RawPreprocess>) -> Result<Preprocess, Erro
             return Err(ctx.err("preprocess.depth_stride", "must be at least 1"));
         }
         p.depth_stride = s;
+    }
+    match raw.ray_plane_k {
+        Some(0) => p.ray_plane_k = None,
+        Some(k) if k >= 5 => p.ray_plane_k = Some(k),
+        Some(k) => {
+            return Err(ctx.err(
+                "preprocess.ray_plane_k",
+                format!("{k} is not 0 (off) or at least 5"),
+            ));
+        }
+        None => {}
     }
     if let Some(v) = &raw.voxel {
         let voxel = ctx.length(v, "preprocess.voxel")?;

@@ -12,7 +12,8 @@
 //! V m (the finest level's noise and growth, the denoise gate's inputs, go to stderr). Options
 //! switch one thing at a time:
 //! `--clean-source` (the source views without noise), `--no-noise` (no view noise), `--no-quant`,
-//! `--no-dropout`, `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
+//! `--no-dropout`, `--ray K` (the ray-plane filter's neighbours, 0 for off; default the recon default),
+//! `--pairs N` (how many pairs, spread over the overlap ranking; default 10),
 //! `--max-growth X` (the denoise gate's growth bound, default 1.5),
 //! `--fine-only` (only the finest stage, bounded at its 3 voxels), `--tol X` (finest step tolerance,
 //! voxels), `--iters N`, `--knn K` (finest normals), `--no-border`, `--no-kernel`,
@@ -62,6 +63,7 @@ struct Opts {
     pairs: usize,
     fine_only: bool,
     offset_deg: f64,
+    ray_k: Option<usize>,
     params: CellscanParams,
 }
 
@@ -80,6 +82,7 @@ fn opts() -> Res<Opts> {
         pairs: 10,
         fine_only: false,
         offset_deg: 0.0,
+        ray_k: Preprocess::default().ray_plane_k,
         params: ReconParams::default().pairs.align.cellscan,
     };
     let mut it = args.iter();
@@ -111,6 +114,7 @@ fn opts() -> Res<Opts> {
             "--no-kernel" => o.params.fine_kernel_kappa = None,
             "--voxel" => o.params.voxel_m = Some(value(&mut it, a)?),
             "--offset" => o.offset_deg = value(&mut it, a)?,
+            "--ray" => o.ray_k = Some(value(&mut it, a)? as usize).filter(|&k| k > 0),
             "--max-growth" => o.params.denoise_max_growth = value(&mut it, a)?,
             "--no-denoise" => {
                 o.params.denoise_min_noise = None;
@@ -167,7 +171,10 @@ fn views(o: &Opts, noise: DepthNoise) -> Res<(Vec<PointCloud>, Vec<Iso3>)> {
         .iter()
         .map(|v| v.world_from_camera)
         .collect();
-    let mut pre = Preprocess::default();
+    let mut pre = Preprocess {
+        ray_plane_k: o.ray_k,
+        ..Preprocess::default()
+    };
     if let Some(v) = o.full {
         pre.voxel_m = Some(v);
     } else if !o.small {

@@ -84,6 +84,7 @@ pub(crate) fn recon(o: &Opts) -> Res<()> {
         })
         .collect();
     let mut set = cellscan_recon::ViewSet::from_clouds(views);
+    set.preprocess.ray_plane_k = o.ray_k;
     let mut params = ReconParams::default();
     if let Some(v) = o.full {
         params.voxel_m = v;

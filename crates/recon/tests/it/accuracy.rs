@@ -65,14 +65,14 @@ fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
         result.edges.len(),
         result.timing
     );
-    // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.074° / 0.24 mm; noise
-    // seeds 12, 13, 14: 0.051 / 0.35, 0.028 / 0.29, 0.059 / 0.42 (translations at the cameras,
-    // 0.35 m from the part). With the priors at 1° / 5 mm (the default before): 0.083 / 0.32,
-    // 0.048 / 0.40, 0.044 / 0.36, 0.059 / 0.48. Without the relative depth limit
+    // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.031° / 0.16 mm; noise
+    // seeds 12, 13, 14: 0.048 / 0.27, 0.028 / 0.21, 0.024 / 0.23 (translations at the cameras,
+    // 0.35 m from the part). Without the ray-plane filter (`Preprocess::ray_plane_k`, the views'
+    // depth noise is 2.7 mm at their median range, as much as the voxel): 0.074 / 0.24, 0.051 /
+    // 0.35, 0.028 / 0.29, 0.059 / 0.42. Without the relative depth limit
     // (`Preprocess::max_depth_ratio`) the floor 1.3-2.4 m away steered the pairs: 0.24 / 1.17,
-    // 1.10 / 5.91, 0.35 / 2.04, 0.27 / 1.47. At 212x120: 0.10-0.19° / 0.54-0.95 mm. The issue's
-    // 0.1° holds on all four seeds, its 0.3 mm on seeds 11 and 13 only, so the bound here is 0.6 mm.
-    assert!(after.0 < 0.1 && after.1 < 0.6, "{after:?}");
+    // 1.10 / 5.91, 0.35 / 2.04, 0.27 / 1.47.
+    assert!(after.0 < 0.1 && after.1 < 0.3, "{after:?}");
     assert!(after.0 < before.0 / 20.0 && after.1 < before.1 / 20.0);
 }
 

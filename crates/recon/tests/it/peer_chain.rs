@@ -94,7 +94,12 @@ fn the_panel_chain_ends_5x_closer_than_open3d_multiway() {
         ..ReconParams::default()
     };
     params.pairs.overlap_dist_m = 0.05;
-    let result = reconstruct(&ViewSet::from_clouds(views), &params).unwrap();
+    let mut set = ViewSet::from_clouds(views);
+    // These views are not depth images: area-uniform samples with isotropic noise, in frames with
+    // no sensor at the origin, so the ray-plane filter's rays mean nothing here (with it: 0.0708° /
+    // 0.413 mm, still 20x closer than Open3D).
+    set.preprocess.ray_plane_k = None;
+    let result = reconstruct(&set, &params).unwrap();
     let (mut rot, mut mm) = (0.0f64, 0.0f64);
     for (k, view) in result.views.iter().enumerate() {
         let d = pose_difference(&view.world_from_camera, &truth[k]);

@@ -173,6 +173,15 @@ fn errors_name_the_file_and_the_field() {
         let set = ViewSet::load(&write(dir.path(), "r.json", &ratio(text))).unwrap();
         assert_eq!(set.preprocess.max_depth_ratio, expected, "{text}");
     }
+    let ray =
+        |k: &str| ratio("0").replace(r#""max_depth_ratio": 0"#, &format!(r#""ray_plane_k": {k}"#));
+    let (field, reason) = field_error(&ray("3"));
+    assert_eq!(field, "preprocess.ray_plane_k");
+    assert!(reason.contains('3'), "{reason}");
+    for (text, expected) in [("0", None), ("49", Some(49))] {
+        let set = ViewSet::load(&write(dir.path(), "k.json", &ray(text))).unwrap();
+        assert_eq!(set.preprocess.ray_plane_k, expected, "{text}");
+    }
     // Unknown fields and bad syntax are syntax errors with the file.
     let dir = tempfile::tempdir().unwrap();
     let file = write(dir.path(), "typo.json", r#"{"unit": "mm", "veiws": []}"#);
