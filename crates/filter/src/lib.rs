@@ -1,4 +1,5 @@
-//! Point cloud preprocessing: voxel-average (in memory or streamed in chunks) and uniform/random downsampling, mean filters, statistical
+//! Point cloud preprocessing: voxel-average (in memory or streamed in chunks) and uniform/random downsampling, mean filters, the
+//! ray-plane filter (a depth camera's noise removed along its rays), statistical
 //! and radius outlier removal, crops, normals, GICP covariances, RANSAC planes and Euclidean clusters.
 //!
 //! Every filter takes a [`PointCloud`](cellscan_cloud::PointCloud), a `*Params` struct with documented

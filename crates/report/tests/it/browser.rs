@@ -119,7 +119,10 @@ fn without_webgl_the_page_says_so() {
     };
     let dir = tempfile::tempdir().unwrap();
     let page = write_report(dir.path());
-    let run = chromium::run(&browser, &page, false, &["--dump-dom".to_owned()]);
+    // `--disable-3d-apis` turns WebGL off whatever the build: Chromium 156.0.8078.159 falls back to
+    // software WebGL without the swiftshader flag and logs a deprecation notice on the page's console.
+    let args = ["--dump-dom".to_owned(), "--disable-3d-apis".to_owned()];
+    let run = chromium::run(&browser, &page, false, &args);
     let (state, text) = status(&run.stdout).expect("a #status in the DOM");
     assert!(
         console_lines(&run.stderr).is_empty(),
