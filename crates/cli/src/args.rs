@@ -256,6 +256,10 @@ pub struct FilterArgs {
     /// Mean filter along the normal only (keeps edges sharp; needs normals).
     #[arg(long = "mean-normal", id = "mean-normal", value_name = "K|rLEN", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
     pub mean_normal: Vec<String>,
+    /// Depth-camera noise removed along the rays from the sensor (the frame origin): each point
+    /// moved onto the plane of its K nearest directions (at least 5), within radius LEN if given.
+    #[arg(long = "ray-plane", id = "ray-plane", value_name = "K[,rLEN]", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
+    pub ray_plane: Vec<String>,
     /// Statistical outlier removal: K neighbours, standard-deviation ratio.
     #[arg(long = "sor", id = "sor", value_name = "K,STD", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
     pub sor: Vec<String>,

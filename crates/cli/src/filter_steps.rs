@@ -34,6 +34,8 @@ pub enum Step {
     Random(f64, u64),
     /// Mean filter (neighbourhood, along the normal only).
     Mean(Neighbors, bool),
+    /// Ray-plane filter: at most `k` angular neighbours, within a support radius (metres).
+    RayPlane(usize, Option<f64>),
     /// Statistical outlier removal.
     Sor(usize, f64),
     /// Radius outlier removal.
@@ -111,7 +113,7 @@ fn ratio(flag: &str, value: &str) -> Result<f64> {
 }
 
 /// The step flags, as clap ids (the long flag without `--`; see `FilterArgs`).
-pub const STEP_FLAGS: [&str; 14] = [
+pub const STEP_FLAGS: [&str; 15] = [
     "crop-box",
     "crop-range",
     "remove-plane",
@@ -122,6 +124,7 @@ pub const STEP_FLAGS: [&str; 14] = [
     "random",
     "mean",
     "mean-normal",
+    "ray-plane",
     "sor",
     "ror",
     "normals",
@@ -194,6 +197,20 @@ pub fn parse_steps(pairs: &[(String, String)]) -> Result<Vec<(String, Step)>> {
             }
             "--mean" => Step::Mean(neighbors(flag, value)?, false),
             "--mean-normal" => Step::Mean(neighbors(flag, value)?, true),
+            "--ray-plane" => {
+                let (k, radius) = match value.split_once(',') {
+                    Some((k, r)) => match r.strip_prefix('r') {
+                        Some(r) => (k, Some(positive_length(flag, r)?)),
+                        None => return Err(bad(flag, value, "expected K or K,rLEN (49,r6mm)")),
+                    },
+                    None => (value, None),
+                };
+                let k = count(flag, k)?;
+                if k < 5 {
+                    return Err(bad(flag, value, "expected at least 5 neighbours"));
+                }
+                Step::RayPlane(k, radius)
+            }
             "--sor" => {
                 let (k, std) = pair(flag, value, |s| count(flag, s), |s| ratio(flag, s))?;
                 Step::Sor(k, std)
@@ -244,12 +261,14 @@ mod tests {
 
     #[test]
     fn steps_keep_their_order_and_units() {
-        let steps = parse("--voxel 2mm --mean 10 --sor 20,2.0 --normals r5mm,30 --crop-box -0.3,-0.3,0.2,0.3,0.3,90cm").unwrap();
+        let steps = parse("--voxel 2mm --mean 10 --sor 20,2.0 --normals r5mm,30 --crop-box -0.3,-0.3,0.2,0.3,0.3,90cm --ray-plane 49,r6mm --ray-plane 25").unwrap();
         assert_eq!(steps[0], Step::Voxel(0.002, false));
         assert_eq!(steps[1], Step::Mean(Neighbors::Knn(10), false));
         assert_eq!(steps[2], Step::Sor(20, 2.0));
         assert_eq!(steps[3], Step::Normals(Neighbors::Hybrid(0.005, 30)));
         assert_eq!(steps[4], Step::CropBox([-0.3, -0.3, 0.2, 0.3, 0.3, 0.9]));
+        assert_eq!(steps[5], Step::RayPlane(49, Some(0.006)));
+        assert_eq!(steps[6], Step::RayPlane(25, None));
         assert_eq!(parse_labelled("--sor 20,2.0").unwrap()[0].0, "--sor 20,2.0");
     }
 
@@ -274,6 +293,9 @@ mod tests {
             "--frobnicate 3",
             "--crop-box 1,1,1,0,0,0",
             "--random 2",
+            "--ray-plane 4",
+            "--ray-plane 49,6mm",
+            "--ray-plane 49,r0",
         ] {
             let err = parse(s).unwrap_err();
             assert!(err.is::<BadInput>(), "{s}");

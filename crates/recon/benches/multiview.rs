@@ -72,9 +72,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     // Both sides get the same views: cropped at 3x their median range (the default relative depth
-    // limit, which drops the floor 1.3-2.4 m away), then thinned to 100k points.
+    // limit, which drops the floor 1.3-2.4 m away), then thinned to 100k points; cellscan's own
+    // preprocessing (the ray-plane filter among it) runs inside its timed reconstruction.
     let crop_only = Preprocess {
         voxel_m: None,
+        ray_plane_k: None,
         outliers: None,
         ..Preprocess::default()
     };

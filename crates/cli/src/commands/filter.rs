@@ -252,6 +252,24 @@ fn apply(cloud: &mut PointCloud, step: &Step) -> Result<Option<String>> {
                 },
             )?;
         }
+        Step::RayPlane(k, radius) => {
+            let report = f::ray_plane_filter(
+                cloud,
+                &f::RayPlaneParams {
+                    k,
+                    max_radius_m: radius.unwrap_or(f64::INFINITY),
+                    // One plane per patch half the support wide (reconstruct's voxel and 2 voxels).
+                    cell_m: radius.map(|r| r / 2.0),
+                    ..f::RayPlaneParams::default()
+                },
+            )?;
+            return Ok(Some(format!(
+                "{} points moved along their rays (median {:.3} mm), {} left",
+                report.moved,
+                report.median_move_m * 1e3,
+                report.kept
+            )));
+        }
         Step::Sor(k, std_ratio) => {
             let tree = index()?;
             let kept = f::statistical_outlier_removal(

@@ -152,3 +152,71 @@ fn a_step_that_empties_the_cloud_is_named_and_nothing_is_written() {
         assert!(!out_path.exists());
     }
 }
+
+/// RMS distance of the points within 1 cm of the largest plane (seeded RANSAC) to it, metres.
+fn table_thickness_m(cloud: &cellscan_cloud::PointCloud) -> f64 {
+    let params = cellscan_filter::PlaneSegmentationParams {
+        distance_threshold_m: 0.01,
+        ..Default::default()
+    };
+    cellscan_filter::segment_plane(cloud, &params)
+        .unwrap()
+        .rmse_m
+}
+
+#[test]
+fn the_ray_plane_step_keeps_a_real_stereo_scene_whole() {
+    let Some(data) = shared_data("the_ray_plane_step_keeps_a_real_stereo_scene_whole") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |steps: &[&str], name: &str| {
+        let out_path = dir.path().join(name);
+        let input = data.join("pcl/table_scene_mug_stereo_textured.pcd");
+        let mut args = vec!["filter", input.to_str().unwrap(), "--crop-range", "0,1.5m"];
+        args.extend(steps);
+        args.extend(["-o", out_path.to_str().unwrap(), "--json"]);
+        let out = cellscan(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let cloud = cellscan_io::read_cloud(&out_path, &Default::default()).unwrap();
+        (cloud, report)
+    };
+    let (raw, _) = run(&[], "raw.ply");
+    let (filtered, report) = run(&["--ray-plane", "49,r1cm"], "filtered.ply");
+    assert_eq!(
+        raw.len(),
+        filtered.len(),
+        "the filter moves points, never drops them"
+    );
+    let note = report["steps"][1]["note"].as_str().unwrap();
+    // Measured: 138901 of 139897 moved, median 0.231 mm; the table's RMS about its plane 1.01 ->
+    // 0.97 mm. This camera's disparity is smoothed already (block matching), so what is left is
+    // correlated over more pixels than the filter's 7 x 7 and it changes little; it must not
+    // thicken the table, or bridge the depth edge between the mug and the table.
+    let median_mm: f64 = note
+        .split("median ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .expect(note);
+    assert!(median_mm < 1.0, "{note}");
+    let (before, after) = (table_thickness_m(&raw), table_thickness_m(&filtered));
+    assert!(after <= before * 1.02, "{before} -> {after}");
+    let steps = [
+        "--ray-plane",
+        "49,r1cm",
+        "--voxel",
+        "5mm",
+        "--remove-plane",
+        "1cm",
+        "--largest-cluster",
+        "2cm",
+    ];
+    let (mug, _) = run(&steps, "mug.ply");
+    let size = mug.aabb().unwrap().extent();
+    assert!(
+        size.iter().all(|&s| (0.05..0.16).contains(&s)),
+        "mug-sized: {size:?}"
+    );
+}
