@@ -34,7 +34,8 @@ pub struct RayPlaneParams {
     /// pixels of a depth image).
     pub k: usize,
     /// Only the neighbours whose direction is within this distance of the point's, at its range,
-    /// metres (the plane's support: a cloud sparser than that is left alone). Default infinite.
+    /// metres (the plane's support: a point with fewer than 5 is left alone, and so is the whole
+    /// cloud when most of an even sample of its points are). Default infinite.
     pub max_radius_m: f64,
     /// The points whose directions fall in one cell this wide at the cloud's median range share one
     /// plane, fitted at their mean direction (the cost is then per cell, not per point), metres.
@@ -137,6 +138,13 @@ pub fn ray_plane_filter(
         .map(|r| Point3f::from((r / r.norm()).cast::<f32>()))
         .collect();
     let tree = KdTree::build(&directions).map_err(|source| Error::Cloud { step: STEP, source })?;
+    if too_sparse(&tree, &directions, &rays, params.max_radius_m) {
+        return Ok(RayPlaneReport {
+            moved: 0,
+            kept: cloud.len(),
+            median_move_m: 0.0,
+        });
+    }
     let cos_limit = params.max_incidence_deg.to_radians().cos();
     let groups = cells(&directions, &rays, params.cell_m);
     let planes: Vec<Vec<(usize, Option<f64>)>> = groups
@@ -204,6 +212,25 @@ fn median_and_sigma(values: &mut [f64]) -> (f64, f64) {
         median,
         1.4826 * *values.select_nth_unstable_by(mid, f64::total_cmp).1,
     )
+}
+
+/// Whether most of an even sample of 1000 points have fewer than 5 neighbours within the support
+/// radius: then few planes could be fitted, and the whole pass is skipped (it would cost as much as
+/// on a dense cloud and move next to nothing; a thinned view at a fine voxel is such a cloud).
+fn too_sparse(tree: &KdTree, directions: &[Point3f], rays: &[Vector3<f64>], radius_m: f64) -> bool {
+    if radius_m.is_infinite() {
+        return false;
+    }
+    let step = (directions.len() / 1000).max(1);
+    let mut found = Vec::new();
+    let (mut sampled, mut dense) = (0usize, 0usize);
+    for (d, ray) in directions.iter().zip(rays).step_by(step) {
+        let chord = (radius_m / ray.norm()).min(2.0) as f32;
+        tree.knn_within(d, 5, chord, &mut found);
+        sampled += 1;
+        dense += usize::from(found.len() >= 5);
+    }
+    2 * dense < sampled
 }
 
 /// The points grouped by the cell of their direction (width `cell_m` at the median range, in

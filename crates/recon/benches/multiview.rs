@@ -7,7 +7,12 @@
 //!
 //! `-- --no-peer` runs cellscan alone. The model is fused at 2 mm (Open3D's side does not fuse).
 //!
-//! Measured (2026-12-14 06:14, same run, load average 0.4-1.3): cellscan 5.75 s (preprocessing 0.80 s,
+//! Measured (2026-12-23 16:05, same run, load average 1.6, a machine on which both sides ran 1.4-1.6x
+//! slower than on 12-14): cellscan 7.86 s (preprocessing 1.20 s, pairwise 5.41 s, fusion 1.26 s), worst
+//! relative pose 0.057° / 0.20 mm; Open3D multiway 48.08 s, 0.52° / 4.67 mm: 6.12x. The ray-plane
+//! filter leaves these views alone (thinned to 100k, they are sparser than its two 0.8 mm voxels);
+//! forced on, it gave 0.047° / 0.18 mm for 0.7 s more preprocessing (10.43 s against Open3D's 49.79 s
+//! in that run, 4.77x). On 2026-12-14 06:14 (load average 0.4-1.3): cellscan 5.75 s (preprocessing 0.80 s,
 //! pairwise 3.94 s: 43 pairs, each view's 8 best plus a spanning forest, every pair started at cellscan
 //! ICP's local bound; fusion 1.01 s; 500 ICP iterations), worst relative pose 0.057° / 0.20 mm from
 //! 2.08° / 18.5 mm; Open3D multiway on the same 43 pairs 31.07 s, 0.52° / 4.67 mm: Open3D / cellscan

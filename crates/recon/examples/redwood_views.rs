@@ -1,15 +1,21 @@
 //! The 5 Redwood living-room RGB-D frames of `../shared/data/open3d` (ICL-NUIM renders with
 //! simulated Kinect noise, ground-truth trajectory) reconstructed from starts 1° and 5 mm off the
-//! truth: the worst relative pose against the trajectory, with recon's default and with
-//! `--no-denoise` (the finest stage on the views as they are).
+//! truth: the worst relative pose against the trajectory, with recon's default, with
+//! `--no-denoise` (the finest stage on the views as they are) and with `--no-ray-plane` (no
+//! ray-plane filter before the voxel grid).
 //!
-//! Measured (2026-12-14): the same poses either way at 10 mm and 5 mm voxels (0.165° / 7.7 mm and
+//! Measured (2026-12-23), the ray-plane filter on and off: 0.0711° / 4.66 mm against 0.156° /
+//! 6.86 mm at 10 mm voxels, 0.0487° / 2.66 mm against 0.164° / 5.60 mm at 5 mm, and the pairwise
+//! stage twice as fast on the cleaner views (1.4 s against 3.0 s, 4.5 s against 8.1 s): these
+//! renders' simulated Kinect noise is along the rays too.
+//!
+//! Before (2026-12-14): the same poses either way at 10 mm and 5 mm voxels (0.165° / 7.7 mm and
 //! 0.150° / 5.3 mm worst relative pose from 1.77° / 10 mm): the denoised stage's gate (noise above
 //! 0.1 voxel and noise, not curvature, on both views) leaves these room-scale views alone; the
 //! analysis it runs per view costs 15-20 % of the pairwise stage here.
 //!
 //! ```sh
-//! cargo run --release -p cellscan-recon --example redwood_views -- [--no-denoise] [VOXEL_M]
+//! cargo run --release -p cellscan-recon --example redwood_views -- [--no-denoise] [--no-ray-plane] [VOXEL_M]
 //! ```
 
 use cellscan_geom::{Iso3, Vec3, worst_relative_difference};
@@ -26,6 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let args: Vec<String> = std::env::args().skip(1).collect();
     let no_denoise = args.iter().any(|a| a == "--no-denoise");
+    let no_ray_plane = args.iter().any(|a| a == "--no-ray-plane");
     let voxel: f64 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(0.01);
     let intrinsics = read_intrinsics(&dir.join("camera_primesense.json"))?;
     let truth = cellscan_io::read_trajectory_log(&dir.join("trajectory.log"))?;
@@ -47,7 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         views.push((format!("frame{k}"), cloud, start));
     }
     let starts: Vec<Iso3> = views.iter().map(|v| v.2).collect();
-    let set = ViewSet::from_clouds(views);
+    let mut set = ViewSet::from_clouds(views);
+    if no_ray_plane {
+        set.preprocess.ray_plane_k = None;
+    }
     let mut p = ReconParams {
         voxel_m: voxel,
         ..ReconParams::default()
@@ -64,9 +74,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let (s, r) = (worst(&starts), worst(&poses));
     println!(
-        "redwood 5 frames, voxel {:.1} mm{}: worst relative pose {:.3} deg / {:.2} mm -> {:.4} deg / {:.3} mm ({} edges, {:.1} s pairwise)",
+        "redwood 5 frames, voxel {:.1} mm{}{}: worst relative pose {:.3} deg / {:.2} mm -> {:.4} deg / {:.3} mm ({} edges, {:.1} s pairwise)",
         voxel * 1e3,
         if no_denoise { ", no denoise" } else { "" },
+        if no_ray_plane { ", no ray-plane" } else { "" },
         s.0,
         s.1,
         r.0,
