@@ -67,7 +67,8 @@ fn eight_views_started_3_deg_and_10_mm_off_recover_their_relative_poses() {
     );
     // Measured (seed 11/5, 848x480 views, 3 mm voxel): 4.96° / 24.6 mm -> 0.031° / 0.16 mm; noise
     // seeds 12, 13, 14: 0.048 / 0.27, 0.028 / 0.21, 0.024 / 0.23 (translations at the cameras,
-    // 0.35 m from the part). Without the ray-plane filter (`Preprocess::ray_plane_k`, the views'
+    // 0.35 m from the part); seeds 15-18, not used to choose the filter's 49 neighbours:
+    // 0.037-0.046° / 0.18-0.25 mm. Without the ray-plane filter (`Preprocess::ray_plane_k`, the views'
     // depth noise is 2.7 mm at their median range, as much as the voxel): 0.074 / 0.24, 0.051 /
     // 0.35, 0.028 / 0.29, 0.059 / 0.42. Without the relative depth limit
     // (`Preprocess::max_depth_ratio`) the floor 1.3-2.4 m away steered the pairs: 0.24 / 1.17,
