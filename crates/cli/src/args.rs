@@ -257,7 +257,9 @@ pub struct FilterArgs {
     #[arg(long = "mean-normal", id = "mean-normal", value_name = "K|rLEN", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
     pub mean_normal: Vec<String>,
     /// Depth-camera noise removed along the rays from the sensor (the frame origin): each point
-    /// moved onto the plane of its K nearest directions (at least 5), within radius LEN if given.
+    /// moved onto the plane of its K nearest directions (at least 5); with rLEN only those within
+    /// LEN, one plane per patch of directions LEN/2 wide, and a cloud mostly sparser than that is
+    /// left alone.
     #[arg(long = "ray-plane", id = "ray-plane", value_name = "K[,rLEN]", action = clap::ArgAction::Append, help_heading = "Steps (applied in the order given)")]
     pub ray_plane: Vec<String>,
     /// Statistical outlier removal: K neighbours, standard-deviation ratio.

@@ -13,8 +13,10 @@
 //! prefers the points whose noise is like the query's, and the plane then follows the query). The
 //! plane is fitted to them by PCA, refitted without those beyond 3 robust sigmas of the first fit (the
 //! other side of a depth edge), and the point moves along its ray onto it: the direction the noise
-//! moved it. A point beyond those 3 sigmas itself (on another surface than most of its neighbours),
-//! or seen at over `max_incidence_deg` from the plane's normal, stays where it is.
+//! moved it. A point beyond 5 such sigmas itself (on another surface than most of its neighbours),
+//! seen at over `max_incidence_deg` from the plane's normal, or at the sensor itself (an invalid
+//! pixel written as the origin), stays where it is. With `cell_m`, the points of one patch of
+//! directions share one plane, fitted at their mean direction to at least all of them.
 
 use crate::pca::{Shape, local_pca};
 use crate::{Error, check};
@@ -63,22 +65,26 @@ impl Default for RayPlaneParams {
 pub struct RayPlaneReport {
     /// Points moved onto their plane.
     pub moved: usize,
-    /// Points left where they were (an outlier to their neighbours' plane, a grazing ray, or too few
-    /// neighbours on one plane).
+    /// Points left where they were (an outlier to their neighbours' plane, a grazing ray, too few
+    /// neighbours on one plane, a point at the sensor; all of them when `skipped_sparse`).
     pub kept: usize,
+    /// Whether the whole pass was skipped because most of an even sample of the points have fewer
+    /// than 5 neighbours within `max_radius_m`.
+    pub skipped_sparse: bool,
     /// Median distance the moved points went, metres.
     pub median_move_m: f64,
 }
 
 /// Moves every point along its ray from `params.sensor_in_cloud` onto the plane of its `k` angular
 /// neighbours (module doc). All moves are computed from the input positions, so the result does not
-/// depend on the order or the thread count. Normals, covariances and curvatures are left as they
-/// were: estimate them again.
+/// depend on the thread count. Normals, covariances and curvatures are left as they were: estimate
+/// them again.
 ///
 /// # Errors
-/// [`Error::EmptyCloud`], [`Error::NonFinite`], [`Error::InvalidParameter`] for `k < 5`, a radius
-/// that is not positive, an incidence outside (0, 90) degrees, or a point at the sensor position; [`Error::NotEnoughPoints`] when the
-/// cloud has fewer than `k` points.
+/// [`Error::EmptyCloud`], [`Error::NonFinite`], [`Error::InvalidParameter`] for `k < 5`, a sensor
+/// position that is not finite, a radius that is not positive, a cell width that is not positive
+/// and finite, an incidence outside (0, 90) degrees; [`Error::NotEnoughPoints`] when the cloud has
+/// fewer than `k` points.
 pub fn ray_plane_filter(
     cloud: &mut PointCloud,
     params: &RayPlaneParams,
@@ -92,6 +98,13 @@ pub fn ray_plane_filter(
     };
     if params.k < 5 {
         return Err(invalid("k", params.k as f64, "at least 5 neighbours"));
+    }
+    if let Some(c) = params.sensor_in_cloud.iter().find(|c| !c.is_finite()) {
+        return Err(invalid(
+            "sensor_in_cloud",
+            f64::from(*c),
+            "finite coordinates",
+        ));
     }
     if params.max_radius_m.is_nan() || params.max_radius_m <= 0.0 {
         return Err(invalid(
@@ -125,14 +138,8 @@ pub fn ray_plane_filter(
         .iter()
         .map(|p| p.coords.cast::<f64>() - sensor)
         .collect();
-    if let Some(index) = rays.iter().position(|r| r.norm() == 0.0) {
-        return Err(invalid(
-            "sensor_in_cloud",
-            index as f64,
-            "a point lies at the sensor (index in value): it has no viewing direction",
-        ));
-    }
-    // Unit directions as points: the chord between two is their angle, to first order.
+    // Unit directions as points: the chord between two is their angle, to first order. A point at
+    // the sensor has none: NaN, which the tree never returns and the cells leave out.
     let directions: Vec<Point3f> = rays
         .iter()
         .map(|r| Point3f::from((r / r.norm()).cast::<f32>()))
@@ -143,6 +150,7 @@ pub fn ray_plane_filter(
             moved: 0,
             kept: cloud.len(),
             median_move_m: 0.0,
+            skipped_sparse: true,
         });
     }
     let cos_limit = params.max_incidence_deg.to_radians().cos();
@@ -161,7 +169,8 @@ pub fn ray_plane_filter(
                 let centre = Point3f::from((mean_dir.normalize() * range + sensor).cast::<f32>());
                 let dir = Point3f::from(mean_dir.normalize().cast::<f32>());
                 let chord = (params.max_radius_m / range).min(2.0) as f32;
-                tree.knn_within(&dir, params.k, chord, found);
+                // At least the cell's own points, so that no member's plane is extrapolated.
+                tree.knn_within(&dir, params.k.max(members.len()), chord, found);
                 let plane = fit_plane(&cloud.positions, &centre, sensor, found, kept);
                 members
                     .iter()
@@ -197,6 +206,7 @@ pub fn ray_plane_filter(
         moved,
         kept: cloud.len() - moved,
         median_move_m,
+        skipped_sparse: false,
     })
 }
 
@@ -221,7 +231,7 @@ fn too_sparse(tree: &KdTree, directions: &[Point3f], rays: &[Vector3<f64>], radi
     if radius_m.is_infinite() {
         return false;
     }
-    let step = (directions.len() / 1000).max(1);
+    let step = directions.len().div_ceil(1000).max(1);
     let mut found = Vec::new();
     let (mut sampled, mut dense) = (0usize, 0usize);
     for (d, ray) in directions.iter().zip(rays).step_by(step) {
@@ -236,17 +246,24 @@ fn too_sparse(tree: &KdTree, directions: &[Point3f], rays: &[Vector3<f64>], radi
 /// The points grouped by the cell of their direction (width `cell_m` at the median range, in
 /// index order within a group and by first index between groups), or each alone.
 fn cells(directions: &[Point3f], rays: &[Vector3<f64>], cell_m: Option<f64>) -> Vec<Vec<usize>> {
+    let has_direction = |i: &usize| directions[*i].x.is_finite();
     let Some(cell_m) = cell_m else {
-        return (0..directions.len()).map(|i| vec![i]).collect();
+        return (0..directions.len())
+            .filter(has_direction)
+            .map(|i| vec![i])
+            .collect();
     };
-    let (median_range, _) =
-        median_and_sigma(&mut rays.iter().map(|r| r.norm()).collect::<Vec<_>>());
+    let mut ranges: Vec<f64> = rays.iter().map(|r| r.norm()).filter(|&r| r > 0.0).collect();
+    if ranges.is_empty() {
+        return Vec::new();
+    }
+    let (median_range, _) = median_and_sigma(&mut ranges);
     let width = cell_m / median_range;
     let key = |d: &Point3f| {
         let c = d.coords.cast::<f64>() / width;
         [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64]
     };
-    let mut order: Vec<usize> = (0..directions.len()).collect();
+    let mut order: Vec<usize> = (0..directions.len()).filter(has_direction).collect();
     order.sort_by_key(|&i| (key(&directions[i]), i));
     let mut groups: Vec<Vec<usize>> = order
         .chunk_by(|&a, &b| key(&directions[a]) == key(&directions[b]))
@@ -275,7 +292,9 @@ impl RayPlane {
         if along.abs() < cos_limit * ray.norm() || off.abs() > 5.0 * self.sigma {
             return None;
         }
-        Some(self.normal.dot(&(self.centroid - sensor)) / along)
+        let t = self.normal.dot(&(self.centroid - sensor)) / along;
+        // A plane behind the sensor (possible only with noise of the order of the range).
+        (t > 0.0 && t.is_finite()).then_some(t)
     }
 }
 
@@ -312,6 +331,8 @@ fn fit_plane(
         median_and_sigma(&mut kept.iter().map(|nb| offset(at(nb))).collect::<Vec<_>>());
     kept.retain(|nb| offset(at(nb)).abs() <= 3.0 * sigma);
     let (centroid, normal) = fit(kept)?;
+    // `sigma` stays the first fit's: the refit's offsets were cut at 3 sigmas, so their spread
+    // would understate the noise that `move_onto` judges a point by.
     Some(RayPlane {
         centroid,
         normal,
@@ -411,13 +432,16 @@ mod tests {
 
     #[test]
     fn a_depth_edge_is_not_smoothed_across() {
-        // The left half at 0.5 m, the right half at 0.6 m: no point may end between them.
+        // The left half at 0.5 m, the right half at 0.6 m, 1 mm of noise along the rays: points
+        // are moved (the noise goes) but none ends between the two surfaces.
+        let mut rng = SplitMix64::new(6);
         let mut pts = Vec::new();
         for i in 0..40 {
             for j in 0..40 {
                 let z = if i < 20 { 0.5 } else { 0.6 };
                 let dir = Vector3::new(i as f64 * 0.004 - 0.08, j as f64 * 0.004 - 0.08, 1.0);
-                pts.push(Point3f::from((dir * z).cast::<f32>()));
+                let t = z + 0.001 * normal(&mut rng) / dir.norm();
+                pts.push(Point3f::from((dir * t).cast::<f32>()));
             }
         }
         let cloud = PointCloud::from_positions(pts);
@@ -427,42 +451,85 @@ mod tests {
                 cell_m,
                 ..RayPlaneParams::default()
             };
-            ray_plane_filter(&mut c, &p).unwrap();
+            let report = ray_plane_filter(&mut c, &p).unwrap();
+            assert!(report.moved > c.len() * 9 / 10, "{report:?}");
             for p in &c.positions {
                 let z = f64::from(p.z);
                 assert!(
-                    (z - 0.5).abs() < 1e-4 || (z - 0.6).abs() < 1e-4,
+                    (z - 0.5).abs() < 0.02 || (z - 0.6).abs() < 0.02,
                     "a point at z = {z} ({cell_m:?})"
                 );
             }
         }
     }
 
+    /// The tilted plane with every `thin`-th column of rays beyond column `dense_cols` kept only.
+    fn partly_dense(dense_cols: usize, thin: usize) -> PointCloud {
+        let cloud = tilted_plane(0.002, 4);
+        let keep: Vec<u32> = (0..cloud.len() as u32)
+            .filter(|&k| {
+                let col = k as usize / 60;
+                col < dense_cols || col.is_multiple_of(thin)
+            })
+            .collect();
+        cloud.select(&keep).unwrap()
+    }
+
     #[test]
-    fn a_cloud_sparser_than_the_radius_is_left_alone() {
-        // Rays 0.004 rad apart at 0.5 m: points 2 mm apart; a 1.5 mm support holds only the point.
-        let mut cloud = tilted_plane(0.002, 4);
-        let before = cloud.positions.clone();
+    fn a_cloud_mostly_sparser_than_the_radius_is_left_alone() {
+        // Rays 0.004 rad apart at 0.5 m: points 2 mm apart. With a 3 mm support the dense part
+        // has 5 neighbours and more, a column kept of every 4 has 2.
         let p = RayPlaneParams {
-            max_radius_m: 0.0015,
+            max_radius_m: 0.003,
             ..RayPlaneParams::default()
         };
-        let report = ray_plane_filter(&mut cloud, &p).unwrap();
-        assert_eq!(report.moved, 0);
-        assert_eq!(cloud.positions, before);
+        let mut mostly_sparse = partly_dense(6, 4);
+        let before = mostly_sparse.positions.clone();
+        let report = ray_plane_filter(&mut mostly_sparse, &p).unwrap();
+        assert!(report.skipped_sparse && report.moved == 0, "{report:?}");
+        assert_eq!(mostly_sparse.positions, before);
+        let mut mostly_dense = partly_dense(45, 4);
+        let report = ray_plane_filter(&mut mostly_dense, &p).unwrap();
+        assert!(!report.skipped_sparse && report.moved > 0, "{report:?}");
     }
 
     #[test]
     fn the_result_does_not_depend_on_the_thread_count() {
         let cloud = tilted_plane(0.002, 2);
-        let run = |threads| {
-            crate::testing::with_threads(threads, || {
-                let mut c = cloud.clone();
-                ray_plane_filter(&mut c, &RayPlaneParams::default()).unwrap();
-                c.positions
-            })
-        };
-        assert_eq!(run(1), run(2));
+        for p in [
+            RayPlaneParams::default(),
+            RayPlaneParams {
+                k: 49,
+                max_radius_m: 0.006,
+                cell_m: Some(0.003),
+                ..RayPlaneParams::default()
+            },
+        ] {
+            let run = |threads| {
+                crate::testing::with_threads(threads, || {
+                    let mut c = cloud.clone();
+                    ray_plane_filter(&mut c, &p).unwrap();
+                    c.positions
+                })
+            };
+            assert_eq!(run(1), run(2), "{p:?}");
+        }
+    }
+
+    #[test]
+    fn a_point_at_the_sensor_stays_and_the_others_move() {
+        let mut cloud = tilted_plane(0.002, 7);
+        cloud.positions[7] = Point3f::origin();
+        for cell_m in [None, Some(0.004)] {
+            let mut c = cloud.clone();
+            let p = RayPlaneParams {
+                cell_m,
+                ..RayPlaneParams::default()
+            };
+            let report = ray_plane_filter(&mut c, &p).unwrap();
+            assert_eq!(c.positions[7], Point3f::origin());
+            assert!(report.moved > c.len() * 9 / 10, "{report:?}");
+        }
     }
 
     #[test]
@@ -499,10 +566,12 @@ mod tests {
                 ..
             })
         ));
-        let mut at_sensor = cloud.clone();
-        at_sensor.positions[7] = Point3f::origin();
+        let p = RayPlaneParams {
+            sensor_in_cloud: Point3f::new(0.0, f32::NAN, 0.0),
+            ..RayPlaneParams::default()
+        };
         assert!(matches!(
-            ray_plane_filter(&mut at_sensor, &RayPlaneParams::default()),
+            ray_plane_filter(&mut c, &p),
             Err(Error::InvalidParameter {
                 name: "sensor_in_cloud",
                 ..

@@ -54,8 +54,9 @@ pub fn preprocess_view(
     Ok(cloud)
 }
 
-/// The points of [`preprocess_view`]: the depth crop, the voxel grid and the outlier removal, no
-/// normals (for registration that estimates its own, as cellscan ICP's pyramids do).
+/// The points of [`preprocess_view`]: the depth crop, the ray-plane filter, the voxel grid and the
+/// outlier removal, no normals (for registration that estimates its own, as cellscan ICP's pyramids
+/// do).
 ///
 /// # Errors
 /// [`Error::TooFewPoints`] when fewer than [`MIN_VIEW_POINTS`] points are left, [`Error::Filter`]

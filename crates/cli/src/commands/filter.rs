@@ -263,6 +263,12 @@ fn apply(cloud: &mut PointCloud, step: &Step) -> Result<Option<String>> {
                     ..f::RayPlaneParams::default()
                 },
             )?;
+            if report.skipped_sparse {
+                return Ok(Some(format!(
+                    "skipped: most points have fewer than 5 neighbours within {:.1} mm",
+                    radius.unwrap_or(f64::INFINITY) * 1e3
+                )));
+            }
             return Ok(Some(format!(
                 "{} points moved along their rays (median {:.3} mm), {} left",
                 report.moved,
