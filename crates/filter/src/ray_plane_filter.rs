@@ -154,40 +154,52 @@ pub fn ray_plane_filter(
         });
     }
     let cos_limit = params.max_incidence_deg.to_radians().cos();
-    let groups = cells(&directions, &rays, params.cell_m);
-    let planes: Vec<Vec<(usize, Option<f64>)>> = groups
-        .par_iter()
-        .map_init(
-            || (Vec::new(), Vec::new()),
-            |(found, kept), members| {
-                let n = members.len() as f64;
-                let mean_dir: Vector3<f64> = members
-                    .iter()
-                    .map(|&i| directions[i].coords.cast::<f64>())
-                    .sum();
-                let range = members.iter().map(|&i| rays[i].norm()).sum::<f64>() / n;
-                let centre = Point3f::from((mean_dir.normalize() * range + sensor).cast::<f32>());
-                let dir = Point3f::from(mean_dir.normalize().cast::<f32>());
-                let chord = (params.max_radius_m / range).min(2.0) as f32;
-                // At least the cell's own points, so that no member's plane is extrapolated.
-                tree.knn_within(&dir, params.k.max(members.len()), chord, found);
-                let plane = fit_plane(&cloud.positions, &centre, sensor, found, kept);
-                members
-                    .iter()
-                    .map(|&i| {
-                        (
-                            i,
-                            plane.and_then(|pl| pl.move_onto(&rays[i], sensor, cos_limit)),
-                        )
-                    })
-                    .collect()
-            },
-        )
-        .collect();
-    let mut moves = vec![None; cloud.len()];
-    for (i, t) in planes.into_iter().flatten() {
-        moves[i] = t;
-    }
+    // The plane of a group of points: fitted at their mean direction and range to at least as many
+    // neighbours as there are members, so that no member's plane is extrapolated.
+    let plane_of = |members: &[usize], found: &mut Vec<Neighbor>, kept: &mut Vec<Neighbor>| {
+        let mean_dir: Vector3<f64> = members
+            .iter()
+            .map(|&i| directions[i].coords.cast::<f64>())
+            .sum();
+        let range = members.iter().map(|&i| rays[i].norm()).sum::<f64>() / members.len() as f64;
+        let centre = Point3f::from((mean_dir.normalize() * range + sensor).cast::<f32>());
+        let dir = Point3f::from(mean_dir.normalize().cast::<f32>());
+        let chord = (params.max_radius_m / range).min(2.0) as f32;
+        tree.knn_within(&dir, params.k.max(members.len()), chord, found);
+        fit_plane(&cloud.positions, &centre, sensor, found, kept)
+    };
+    let has_direction = |i: usize| directions[i].x.is_finite();
+    let buffers = || (Vec::new(), Vec::new());
+    let moves: Vec<Option<f64>> = match params.cell_m {
+        // A plane per point, nothing stored per point but its move.
+        None => (0..cloud.len())
+            .into_par_iter()
+            .map_init(buffers, |(found, kept), i| {
+                let plane = has_direction(i).then(|| plane_of(&[i], found, kept))??;
+                plane.move_onto(&rays[i], sensor, cos_limit)
+            })
+            .collect(),
+        Some(cell_m) => {
+            let (order, starts) = cells(&directions, &rays, cell_m);
+            let planes: Vec<Option<RayPlane>> = starts
+                .par_windows(2)
+                .map_init(buffers, |(found, kept), w| {
+                    plane_of(&order[w[0]..w[1]], found, kept)
+                })
+                .collect();
+            let mut group_of = vec![usize::MAX; cloud.len()];
+            for (g, w) in starts.windows(2).enumerate() {
+                for &i in &order[w[0]..w[1]] {
+                    group_of[i] = g;
+                }
+            }
+            group_of
+                .par_iter()
+                .zip(&rays)
+                .map(|(&g, ray)| planes.get(g)?.as_ref()?.move_onto(ray, sensor, cos_limit))
+                .collect()
+        }
+    };
     let mut moved_by = Vec::new();
     for ((p, ray), t) in cloud.positions.iter_mut().zip(&rays).zip(&moves) {
         if let Some(t) = *t {
@@ -243,19 +255,12 @@ fn too_sparse(tree: &KdTree, directions: &[Point3f], rays: &[Vector3<f64>], radi
     2 * dense < sampled
 }
 
-/// The points grouped by the cell of their direction (width `cell_m` at the median range, in
-/// index order within a group and by first index between groups), or each alone.
-fn cells(directions: &[Point3f], rays: &[Vector3<f64>], cell_m: Option<f64>) -> Vec<Vec<usize>> {
-    let has_direction = |i: &usize| directions[*i].x.is_finite();
-    let Some(cell_m) = cell_m else {
-        return (0..directions.len())
-            .filter(has_direction)
-            .map(|i| vec![i])
-            .collect();
-    };
+/// The points with a direction, ordered so that those whose directions share a cell (width `cell_m`
+/// at the median range) are contiguous, and where each cell's run starts (with the end last).
+fn cells(directions: &[Point3f], rays: &[Vector3<f64>], cell_m: f64) -> (Vec<usize>, Vec<usize>) {
     let mut ranges: Vec<f64> = rays.iter().map(|r| r.norm()).filter(|&r| r > 0.0).collect();
     if ranges.is_empty() {
-        return Vec::new();
+        return (Vec::new(), vec![0]);
     }
     let (median_range, _) = median_and_sigma(&mut ranges);
     let width = cell_m / median_range;
@@ -263,14 +268,16 @@ fn cells(directions: &[Point3f], rays: &[Vector3<f64>], cell_m: Option<f64>) -> 
         let c = d.coords.cast::<f64>() / width;
         [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64]
     };
-    let mut order: Vec<usize> = (0..directions.len()).filter(has_direction).collect();
-    order.sort_by_key(|&i| (key(&directions[i]), i));
-    let mut groups: Vec<Vec<usize>> = order
-        .chunk_by(|&a, &b| key(&directions[a]) == key(&directions[b]))
-        .map(<[usize]>::to_vec)
+    let mut order: Vec<usize> = (0..directions.len())
+        .filter(|&i| directions[i].x.is_finite())
         .collect();
-    groups.sort_by_key(|g| g[0]);
-    groups
+    order.sort_by_key(|&i| (key(&directions[i]), i));
+    let mut starts = vec![0];
+    starts.extend(
+        (1..order.len()).filter(|&k| key(&directions[order[k]]) != key(&directions[order[k - 1]])),
+    );
+    starts.push(order.len());
+    (order, starts)
 }
 
 /// A fitted plane: centroid, unit normal, and the robust sigma of its points' offsets.
