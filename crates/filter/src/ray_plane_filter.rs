@@ -6,7 +6,8 @@
 //! does not average it out: the noisy points of one surface patch fall into two or three voxels
 //! stacked along the ray, and each voxel's mean is one slice of the noise, so the downsampled surface
 //! is as thick as before, in layers (measured on the door cell at 848x480 and a 3 mm voxel: noise
-//! across the surface 1.44 mm after the voxel grid, 0.7 mm with this filter first).
+//! across the surface 1.44 mm after the voxel grid, 0.7 mm with this filter first at 25
+//! neighbours).
 //!
 //! The neighbours are chosen by direction, not by 3D distance: a direction does not move with the
 //! noise along the ray, so a point's neighbourhood is the same whatever its own noise (a 3D search
@@ -222,8 +223,8 @@ pub fn ray_plane_filter(
     })
 }
 
-/// The median of `values` (reordered; not empty), and 1.4826 x their median absolute deviation from it: the
-/// standard deviation, were they Gaussian.
+/// The median of `values` (reordered; not empty), and 1.4826 x their median absolute deviation
+/// from it: the standard deviation, were they Gaussian.
 fn median_and_sigma(values: &mut [f64]) -> (f64, f64) {
     let mid = values.len() / 2;
     let median = *values.select_nth_unstable_by(mid, f64::total_cmp).1;
