@@ -26,10 +26,11 @@ fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len().max(1);
-    let median = if s.is_empty() {
-        f64::NAN
-    } else {
-        s[s.len() / 2]
+    // The mean of the two middle values for an even count, as numpy's median (the peers' rows).
+    let median = match s.len() {
+        0 => f64::NAN,
+        len if len % 2 == 0 => 0.5 * (s[len / 2 - 1] + s[len / 2]),
+        len => s[len / 2],
     };
     (
         s.first().copied().unwrap_or(f64::NAN),
@@ -181,7 +182,7 @@ fn main() {
         let (_, tm, ta, tx) = stats(&row.trans_mm);
         let (t0, tmed, _, _) = stats(&row.time_s);
         println!(
-            "| {name} | {rm:.4} / {ra:.4} / {rx:.4} | {tm:.3} / {ta:.3} / {tx:.3} | {:.1} / {:.1} |",
+            "| {name} | {rm:.5} / {ra:.4} / {rx:.4} | {tm:.3} / {ta:.3} / {tx:.3} | {:.1} / {:.1} |",
             t0 * 1e6,
             tmed * 1e6
         );

@@ -26,8 +26,9 @@ pub struct HandEyeParams {
     pub refine: Option<RefineParams>,
     /// Degeneracy thresholds.
     pub degeneracy: DegeneracyParams,
-    /// A station whose normalized residual exceeds this is reported as an outlier; default 5.0
-    /// (a 6-D standard normal's norm exceeds 4.75 with probability 0.1 %).
+    /// A station whose score (studentized normalized residual, [`StationResidual::score`]) exceeds
+    /// this is reported as an outlier; default 5.0 (a 6-D standard normal's norm exceeds 4.75 with
+    /// probability 0.1 %).
     pub outlier_score: f64,
     /// One-sigma uncertainties of X (rotation degrees, translation millimetres) above which
     /// [`Warning::WeakDirection`] names the worst-determined direction; default (0.2, 1.0).
@@ -177,6 +178,9 @@ pub fn calibrate(
             iterations: r.iterations,
         });
     }
+    let noise_estimated = params
+        .refine
+        .is_none_or(|r| r.rotation_sigma_rad.zip(r.translation_sigma_m).is_none());
     let final_noise = refined
         .as_ref()
         .map_or(Noise::isotropic(sigma), |r| r.noise);
@@ -191,6 +195,7 @@ pub fn calibrate(
         &y,
         &final_noise,
         refined.as_ref().map(|r| r.weights.as_slice()),
+        noise_estimated,
     );
     if chain.len() >= 4 {
         for s in residuals.iter().filter(|s| s.score > params.outlier_score) {

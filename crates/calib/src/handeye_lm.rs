@@ -4,7 +4,7 @@
 use crate::handeye_noise::Noise;
 use crate::handeye_refine::{Mat12, RefineParams, station_error};
 use crate::motion::Chain;
-use cellscan_geom::{Iso3, Vec6, se3_exp};
+use cellscan_geom::{Iso3, Mat6, Vec6, se3_exp};
 use nalgebra::{DMatrix, DVector, SVector};
 
 /// The raw residual `[rotation; translation]` of every station.
@@ -60,14 +60,8 @@ fn apply(x: &Iso3, y: &Iso3, delta: &SVector<f64, 12>) -> (Iso3, Iso3) {
     (x * se3_exp(&dx), y * se3_exp(&dy))
 }
 
-/// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.
-pub(crate) fn normal_equations(
-    chain: &Chain,
-    x: &Iso3,
-    y: &Iso3,
-    noise: &Noise,
-    weights: &[f64],
-) -> (Mat12, SVector<f64, 12>) {
+/// The normalized residuals and their Jacobian (6n x 12, unweighted) at (x, y), by central differences.
+fn jacobian(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise) -> (Vec<Vec6>, DMatrix<f64>) {
     const H: f64 = 1e-6;
     let n = chain.len();
     let r0 = residuals(chain, x, y, noise);
@@ -85,6 +79,19 @@ pub(crate) fn normal_equations(
             }
         }
     }
+    (r0, jac)
+}
+
+/// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.
+pub(crate) fn normal_equations(
+    chain: &Chain,
+    x: &Iso3,
+    y: &Iso3,
+    noise: &Noise,
+    weights: &[f64],
+) -> (Mat12, SVector<f64, 12>) {
+    let n = chain.len();
+    let (r0, mut jac) = jacobian(chain, x, y, noise);
     let mut r = DVector::<f64>::zeros(6 * n);
     for i in 0..n {
         let sw = weights[i].sqrt();
@@ -101,6 +108,59 @@ pub(crate) fn normal_equations(
         Mat12::from_fn(|i, j| jtj[(i, j)]),
         SVector::<f64, 12>::from_fn(|i, _| jtr[i]),
     )
+}
+
+/// Each station's outlier score: its normalized residual studentized, so that under the noise model
+/// every score is distributed as the norm of a 6-D standard normal whatever the station's leverage.
+///
+/// A fitted station's residual has covariance `I − H_ii` (the fit pulls towards it), one left out of
+/// the fit `I + H_ii` (the fit's own error adds), with `H_ii = J_i (Σ_kept J_jᵀ J_j)⁻¹ J_iᵀ`; the score
+/// is `√(r_iᵀ C_i⁻¹ r_i)`. When the noise was estimated from these residuals (`noise_estimated`), its
+/// variance is biased low by the 12 fitted unknowns, so the squared score is scaled by `(6m − 12)/(6m)`
+/// over the m kept stations. Without the correction a plain normalized residual over-scores low-leverage
+/// stations: on 100 trials of 15 stations of pure Gaussian noise 2-7 % had a station past 5.
+pub(crate) fn station_scores(
+    chain: &Chain,
+    x: &Iso3,
+    y: &Iso3,
+    noise: &Noise,
+    keep: &[bool],
+    noise_estimated: bool,
+) -> Vec<f64> {
+    let n = chain.len();
+    let (r, jac) = jacobian(chain, x, y, noise);
+    let block = |i: usize| jac.rows(6 * i, 6).clone_owned();
+    let mut jtj = DMatrix::<f64>::zeros(12, 12);
+    for i in (0..n).filter(|&i| keep[i]) {
+        let j = block(i);
+        jtj += j.transpose() * &j;
+    }
+    let m = keep.iter().filter(|&&k| k).count();
+    let scale = if noise_estimated && 6 * m > 12 {
+        (6 * m - 12) as f64 / (6 * m) as f64
+    } else {
+        1.0
+    };
+    let Some(inverse) = jtj.try_inverse() else {
+        return r.iter().map(|v| v.norm() * scale.sqrt()).collect();
+    };
+    (0..n)
+        .map(|i| {
+            let j = block(i);
+            let h = &j * &inverse * j.transpose();
+            let sign = if keep[i] { -1.0 } else { 1.0 };
+            let c = Mat6::from_fn(|a, b| f64::from(u8::from(a == b)) + sign * h[(a, b)]);
+            // A direction the fit reproduces exactly (leverage 1) carries no test: floor its variance.
+            let eig = c.symmetric_eigen();
+            let s2: f64 = (0..6)
+                .map(|k| {
+                    let u = eig.eigenvectors.column(k);
+                    u.dot(&r[i]).powi(2) / eig.eigenvalues[k].max(0.01)
+                })
+                .sum();
+            (s2 * scale).sqrt()
+        })
+        .collect()
 }
 
 /// One LM solve at a fixed noise with the weights `weight(station, |r|)`; returns (x, y,

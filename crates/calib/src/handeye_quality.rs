@@ -1,7 +1,7 @@
 //! How good a hand-eye answer is: residuals per station and per motion pair, the spread between
 //! solvers, outlier stations and the uncertainty of X (inverse Hessian, optionally a bootstrap).
 
-use crate::handeye_lm::normalized_norms;
+use crate::handeye_lm::station_scores;
 use crate::handeye_noise::Noise;
 use crate::handeye_refine::Refined;
 use crate::motion::Chain;
@@ -17,8 +17,8 @@ pub struct StationResidual {
     pub rotation_rad: f64,
     /// Distance between `y_i`'s and `y`'s translations, metres (in `y`'s left frame: base for eye-in-hand).
     pub translation_m: f64,
-    /// The residual normalized by the noise (the refinement's covariance, camera frame); ≈ 2.4 is
-    /// typical, as the norm of a 6-D standard normal.
+    /// The residual normalized by the noise (the refinement's covariance, camera frame) and
+    /// studentized by the station's leverage; ≈ 2.4 is typical, as the norm of a 6-D standard normal.
     pub score: f64,
     /// The weight the refinement gave the station (0 when rejected as an outlier; 1 when not refined).
     pub weight: f64,
@@ -63,8 +63,12 @@ pub(crate) fn station_residuals(
     y: &Iso3,
     noise: &Noise,
     weights: Option<&[f64]>,
+    noise_estimated: bool,
 ) -> Vec<StationResidual> {
-    let scores = normalized_norms(chain, x, y, noise);
+    let keep: Vec<bool> = (0..chain.len())
+        .map(|i| weights.is_none_or(|w| w[i] > 0.0))
+        .collect();
+    let scores = station_scores(chain, x, y, noise, &keep, noise_estimated);
     (0..chain.len())
         .map(|i| {
             let d = pose_difference(&chain.y_at(i, x), y);

@@ -13,8 +13,9 @@
 //!
 //! Two stages:
 //! 1. Robust: an isotropic σ from the median residual norms of the start, the kernel's IRLS weights,
-//!    `sigma_rounds` solves re-estimating σ. Stations whose normalized residual then exceeds
-//!    `reject_score` are outliers (a flipped marker pose, a wrong robot pose) and get weight 0.
+//!    `sigma_rounds` solves re-estimating σ. Stations whose score (the normalized residual
+//!    studentized by the station's leverage, see `station_scores`) then exceeds `reject_score` are
+//!    outliers (a flipped marker pose, a wrong robot pose) and get weight 0.
 //! 2. Maximum likelihood on the remaining stations: plain least squares under a noise covariance
 //!    fitted to their residuals (the model chosen by BIC unless given, see [`Noise`]), re-fitted after
 //!    each solve (`ml_rounds` solves, stopping once no σ moves by 1 %): the fixed point of that
@@ -24,7 +25,7 @@
 //! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is by central
 //! differences (12 columns, cheap at this size).
 
-use crate::handeye_lm::{cost, errors, lm, normal_equations, normalized_norms};
+use crate::handeye_lm::{cost, errors, lm, normal_equations, normalized_norms, station_scores};
 use crate::handeye_noise::{Noise, NoiseModel};
 use crate::motion::Chain;
 use cellscan_geom::{Iso3, Vec3, Vec6, so3_log};
@@ -85,7 +86,7 @@ pub struct RefineParams {
     /// Solves of the robust stage: the first with σ from the start's residuals, each next one after
     /// re-estimating σ from the previous solve's (stopping early once σ moves less than 1 %); default 2.
     pub sigma_rounds: u32,
-    /// A station whose normalized residual after the robust stage exceeds this is left out of the
+    /// A station whose score (its studentized normalized residual) after the robust stage exceeds this is left out of the
     /// maximum-likelihood stage; default `Some(5.0)` (a 6-D standard normal's norm exceeds 5 with
     /// probability 3·10⁻⁴). `None` keeps every station.
     pub reject_score: Option<f64>,
@@ -177,8 +178,10 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
         .map(|&s| robust(s))
         .collect();
     if params.ml_rounds > 0 {
+        let everyone = vec![true; n];
+        let estimated = fixed.is_none();
         let mut keep = kept(
-            &normalized_norms(chain, &x, &y, &noise),
+            &station_scores(chain, &x, &y, &noise, &everyone, estimated),
             params.reject_score,
         );
         for pass in 0..2 {
@@ -207,7 +210,7 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
                 iterations += it;
             }
             let again = kept(
-                &normalized_norms(chain, &x, &y, &noise),
+                &station_scores(chain, &x, &y, &noise, &keep, estimated),
                 params.reject_score,
             );
             if again == keep || pass == 1 {

@@ -68,3 +68,53 @@ fn iterated_noise_estimates_land_on_the_true_noise() {
         "{rot} {tra}"
     );
 }
+
+#[test]
+fn station_scores_are_6d_normal_norms_whatever_the_leverage() {
+    // With the true noise given, a plain normalized residual of a fitted station has E|r|² =
+    // 6 (1 − 12 / 6m): 3.6 for 5 stations. Studentized, every station's score² averages 6.
+    let given = HandEyeParams {
+        refine: Some(RefineParams {
+            rotation_sigma_rad: Some(0.1f64.to_radians()),
+            translation_sigma_m: Some(0.0005),
+            reject_score: None,
+            ..RefineParams::default()
+        }),
+        ..HandEyeParams::default()
+    };
+    let (mut sum, mut count) = (0.0, 0);
+    for seed in 0..200 {
+        let s = setup(Mount::EyeInHand, 6000 + seed, 5, BENCH_NOISE);
+        let report = calibrate(&s.stations, Mount::EyeInHand, &given).unwrap();
+        for st in &report.stations {
+            sum += st.score * st.score;
+            count += 1;
+        }
+    }
+    let mean = sum / count as f64;
+    assert!((mean - 6.0).abs() < 0.4, "mean score² {mean}");
+}
+
+#[test]
+fn the_outlier_test_seldom_rejects_a_station_of_pure_gaussian_noise() {
+    // Scores are studentized and corrected for the fitted noise: with plain normalized residuals
+    // 13 of these 300 trials lost a good station (and 43 of peer_bench's 1000 at seeds 0-9).
+    let trials: usize = 300;
+    let (mut rejected, mut reported) = (0, 0);
+    for seed in 0..trials as u64 {
+        let s = setup(Mount::EyeInHand, 5000 + seed, 8, BENCH_NOISE);
+        let report = calibrate(&s.stations, Mount::EyeInHand, &HandEyeParams::default()).unwrap();
+        let weights = &report.refined.as_ref().unwrap().weights;
+        rejected += usize::from(weights.iter().any(|&w| w == 0.0));
+        reported += usize::from(
+            report
+                .warnings
+                .iter()
+                .any(|w| matches!(w, cellscan_calib::Warning::OutlierStation { .. })),
+        );
+    }
+    // A score of 5 under a noise estimated from 8 stations: about 0.35 % per station (an F tail, not
+    // the χ² one of a known noise), 2.8 % per trial.
+    assert!(rejected * 100 <= 3 * trials, "{rejected} of {trials}");
+    assert!(reported * 100 <= 3 * trials, "{reported} of {trials}");
+}
