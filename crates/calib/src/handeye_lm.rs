@@ -4,8 +4,8 @@
 use crate::handeye_noise::Noise;
 use crate::handeye_refine::{Mat12, RefineParams, station_error};
 use crate::motion::Chain;
-use cellscan_geom::{Iso3, Mat6, Vec6, se3_exp};
-use nalgebra::{DMatrix, DVector, SVector};
+use cellscan_geom::{Iso3, Mat3, Mat6, Vec6, hat, se3_exp, so3_left_jacobian_inv, so3_log};
+use nalgebra::{SMatrix, SVector};
 
 /// The raw residual `[rotation; translation]` of every station.
 pub(crate) fn errors(chain: &Chain, x: &Iso3, y: &Iso3) -> Vec<Vec6> {
@@ -60,26 +60,34 @@ fn apply(x: &Iso3, y: &Iso3, delta: &SVector<f64, 12>) -> (Iso3, Iso3) {
     (x * se3_exp(&dx), y * se3_exp(&dy))
 }
 
-/// The normalized residuals and their Jacobian (6n x 12, unweighted) at (x, y), by central differences.
-fn jacobian(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise) -> (Vec<Vec6>, DMatrix<f64>) {
-    const H: f64 = 1e-6;
-    let n = chain.len();
-    let r0 = residuals(chain, x, y, noise);
-    let mut jac = DMatrix::<f64>::zeros(6 * n, 12);
-    for k in 0..12 {
-        let mut d = SVector::<f64, 12>::zeros();
-        d[k] = H;
-        let (xp, yp) = apply(x, y, &d);
-        let (xm, ym) = apply(x, y, &(-d));
-        let rp = residuals(chain, &xp, &yp, noise);
-        let rm = residuals(chain, &xm, &ym, noise);
-        for i in 0..n {
-            for c in 0..6 {
-                jac[(6 * i + c, k)] = (rp[i][c] - rm[i][c]) / (2.0 * H);
-            }
-        }
-    }
-    (r0, jac)
+/// One station's 6x12 Jacobian of its normalized residual over `[δ_x; δ_y]`.
+type Block = SMatrix<f64, 6, 12>;
+
+/// The normalized residuals and their Jacobians at (x, y), analytic: with `P = x⁻¹ hand⁻¹ y` and
+/// right perturbations, `P' = exp(−δ_x) P exp(δ_y)`, so to first order the rotation residual
+/// `φ = log(R_e R_Pᵀ)` moves by `J_r⁻¹(φ) (ω_x − R_P ω_y)` and the translation residual
+/// `t_e − t_P` by `−[t_P]× ω_x + v_x − R_P v_y`.
+fn jacobian(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise) -> (Vec<Vec6>, Vec<Block>) {
+    let x_inv = x.inverse();
+    (0..chain.len())
+        .map(|i| {
+            let predicted = x_inv * chain.hand[i].inverse() * y;
+            let e = &chain.eye[i];
+            let phi = so3_log(&(e.rotation * predicted.rotation.inverse()));
+            let dt = e.translation.vector - predicted.translation.vector;
+            let error = Vec6::new(phi.x, phi.y, phi.z, dt.x, dt.y, dt.z);
+            let jr_inv = so3_left_jacobian_inv(&(-phi));
+            let rp = predicted.rotation.to_rotation_matrix().into_inner();
+            let mut j = Block::zeros();
+            j.fixed_view_mut::<3, 3>(0, 0).copy_from(&jr_inv);
+            j.fixed_view_mut::<3, 3>(0, 6).copy_from(&(-jr_inv * rp));
+            j.fixed_view_mut::<3, 3>(3, 0)
+                .copy_from(&(-hat(&predicted.translation.vector)));
+            j.fixed_view_mut::<3, 3>(3, 3).copy_from(&Mat3::identity());
+            j.fixed_view_mut::<3, 3>(3, 9).copy_from(&(-rp));
+            (noise.normalize(&error), noise.whitening() * j)
+        })
+        .unzip()
 }
 
 /// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.
@@ -90,24 +98,15 @@ pub(crate) fn normal_equations(
     noise: &Noise,
     weights: &[f64],
 ) -> (Mat12, SVector<f64, 12>) {
-    let n = chain.len();
-    let (r0, mut jac) = jacobian(chain, x, y, noise);
-    let mut r = DVector::<f64>::zeros(6 * n);
-    for i in 0..n {
-        let sw = weights[i].sqrt();
-        for c in 0..6 {
-            r[6 * i + c] = r0[i][c] * sw;
-            for k in 0..12 {
-                jac[(6 * i + c, k)] *= sw;
-            }
-        }
+    let (r, jac) = jacobian(chain, x, y, noise);
+    let mut jtj = Mat12::zeros();
+    let mut jtr = SVector::<f64, 12>::zeros();
+    for ((j, r), &w) in jac.iter().zip(&r).zip(weights) {
+        let jt = j.transpose();
+        jtj += jt * j * w;
+        jtr += jt * r * w;
     }
-    let jtj = jac.transpose() * &jac;
-    let jtr = jac.transpose() * r;
-    (
-        Mat12::from_fn(|i, j| jtj[(i, j)]),
-        SVector::<f64, 12>::from_fn(|i, _| jtr[i]),
-    )
+    (jtj, jtr)
 }
 
 /// Each station's outlier score: its normalized residual studentized, so that under the noise model
@@ -127,14 +126,13 @@ pub(crate) fn station_scores(
     keep: &[bool],
     noise_estimated: bool,
 ) -> Vec<f64> {
-    let n = chain.len();
-    let (r, jac) = jacobian(chain, x, y, noise);
-    let block = |i: usize| jac.rows(6 * i, 6).clone_owned();
-    let mut jtj = DMatrix::<f64>::zeros(12, 12);
-    for i in (0..n).filter(|&i| keep[i]) {
-        let j = block(i);
-        jtj += j.transpose() * &j;
-    }
+    let (r, blocks) = jacobian(chain, x, y, noise);
+    let jtj: Mat12 = blocks
+        .iter()
+        .zip(keep)
+        .filter(|(_, k)| **k)
+        .map(|(j, _)| j.transpose() * j)
+        .sum();
     let m = keep.iter().filter(|&&k| k).count();
     let scale = if noise_estimated && 6 * m > 12 {
         (6 * m - 12) as f64 / (6 * m) as f64
@@ -144,20 +142,29 @@ pub(crate) fn station_scores(
     let Some(inverse) = jtj.try_inverse() else {
         return r.iter().map(|v| v.norm() * scale.sqrt()).collect();
     };
-    (0..n)
-        .map(|i| {
-            let j = block(i);
-            let h = &j * &inverse * j.transpose();
-            let sign = if keep[i] { -1.0 } else { 1.0 };
-            let c = Mat6::from_fn(|a, b| f64::from(u8::from(a == b)) + sign * h[(a, b)]);
-            // A direction the fit reproduces exactly (leverage 1) carries no test: floor its variance.
-            let eig = c.symmetric_eigen();
-            let s2: f64 = (0..6)
-                .map(|k| {
-                    let u = eig.eigenvectors.column(k);
-                    u.dot(&r[i]).powi(2) / eig.eigenvalues[k].max(0.01)
-                })
-                .sum();
+    blocks
+        .iter()
+        .zip(keep)
+        .zip(&r)
+        .map(|((j, &kept), r)| {
+            let h: Mat6 = j * inverse * j.transpose();
+            let c = if kept {
+                Mat6::identity() - h
+            } else {
+                Mat6::identity() + h
+            };
+            let s2 = match c.cholesky() {
+                Some(l) if (0..6).all(|k| l.l()[(k, k)] > 0.1) => l.solve(r).dot(r),
+                // A direction the fit reproduces (leverage near 1) carries no test: floor its variance.
+                _ => {
+                    let eig = c.symmetric_eigen();
+                    (0..6)
+                        .map(|k| {
+                            eig.eigenvectors.column(k).dot(r).powi(2) / eig.eigenvalues[k].max(0.01)
+                        })
+                        .sum()
+                }
+            };
             (s2 * scale).sqrt()
         })
         .collect()
@@ -213,4 +220,59 @@ pub(crate) fn lm(
         }
     }
     (x, y, params.max_iterations, false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_analytic_jacobian_matches_central_differences() {
+        let pose =
+            |w: [f64; 3], t: [f64; 3]| se3_exp(&Vec6::new(w[0], w[1], w[2], t[0], t[1], t[2]));
+        let x = pose([0.3, -0.2, 0.5], [0.05, -0.02, 0.1]);
+        let y = pose([0.1, 0.4, -2.0], [0.7, 0.1, 0.05]);
+        let hand: Vec<Iso3> = (0..4)
+            .map(|k| {
+                let k = k as f64;
+                pose([0.2 * k, -0.3, 0.1 * k], [0.3, 0.1 * k, 0.4])
+            })
+            .collect();
+        // Measured target poses a few degrees and millimetres off the model's.
+        let eye: Vec<Iso3> = hand
+            .iter()
+            .enumerate()
+            .map(|(k, h)| {
+                let k = k as f64;
+                pose([0.03, -0.02 * k, 0.05], [0.002, 0.001 * k, -0.003])
+                    * x.inverse()
+                    * h.inverse()
+                    * y
+            })
+            .collect();
+        let chain = Chain {
+            mount: crate::Mount::EyeInHand,
+            hand,
+            eye,
+        };
+        let noise = Noise::isotropic((0.01, 0.002));
+        let (_, analytic) = jacobian(&chain, &x, &y, &noise);
+        const H: f64 = 1e-6;
+        for k in 0..12 {
+            let mut d = SVector::<f64, 12>::zeros();
+            d[k] = H;
+            let (xp, yp) = apply(&x, &y, &d);
+            let (xm, ym) = apply(&x, &y, &(-d));
+            let rp = residuals(&chain, &xp, &yp, &noise);
+            let rm = residuals(&chain, &xm, &ym, &noise);
+            for i in 0..chain.len() {
+                let numeric: Vec6 = (rp[i] - rm[i]) / (2.0 * H);
+                let column: Vec6 = analytic[i].column(k).into_owned();
+                assert!(
+                    (numeric - column).norm() < 1e-5 * (1.0 + numeric.norm()),
+                    "station {i}, column {k}: {numeric:?} vs {column:?}"
+                );
+            }
+        }
+    }
 }

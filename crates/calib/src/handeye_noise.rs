@@ -119,6 +119,11 @@ impl Noise {
         -m * log_det + fit + self.model.parameters() as f64 * (6.0 * m).ln()
     }
 
+    /// `W`, with `Wᵀ W = Σ⁻¹`.
+    pub(crate) fn whitening(&self) -> &Mat6 {
+        &self.whiten
+    }
+
     /// The normalized residual `W e` (a 6-D standard normal under this noise).
     pub fn normalize(&self, e: &Vec6) -> Vec6 {
         self.whiten * e

@@ -105,7 +105,7 @@ fn the_outlier_test_seldom_rejects_a_station_of_pure_gaussian_noise() {
         let s = setup(Mount::EyeInHand, 5000 + seed, 8, BENCH_NOISE);
         let report = calibrate(&s.stations, Mount::EyeInHand, &HandEyeParams::default()).unwrap();
         let weights = &report.refined.as_ref().unwrap().weights;
-        rejected += usize::from(weights.iter().any(|&w| w == 0.0));
+        rejected += usize::from(weights.contains(&0.0));
         reported += usize::from(
             report
                 .warnings
