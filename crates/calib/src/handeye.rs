@@ -183,7 +183,7 @@ pub fn calibrate(
         .is_none_or(|r| r.rotation_sigma_rad.zip(r.translation_sigma_m).is_none());
     let final_noise = refined
         .as_ref()
-        .map_or(Noise::isotropic(sigma), |r| r.noise);
+        .map_or(Noise::isotropic(sigma), |r| r.noise.clone());
     let final_sigma = (
         final_noise.rotation_sigma_rad(),
         final_noise.translation_sigma_m(),

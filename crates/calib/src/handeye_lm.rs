@@ -1,10 +1,13 @@
 //! The refinement's least-squares machinery: station residuals under a noise model, the normal
 //! equations by central differences, and one Levenberg-Marquardt solve with per-station weights.
 
-use crate::handeye_noise::Noise;
+use crate::Mount;
+use crate::handeye_noise::{Noise, RobotJacobian};
 use crate::handeye_refine::{Mat12, RefineParams, station_error};
 use crate::motion::Chain;
-use cellscan_geom::{Iso3, Mat3, Mat6, Vec6, hat, se3_exp, so3_left_jacobian_inv, so3_log};
+use cellscan_geom::{
+    Iso3, Mat3, Mat6, Vec3, Vec6, hat, se3_exp, so3_exp, so3_left_jacobian_inv, so3_log,
+};
 use nalgebra::{SMatrix, SVector};
 
 /// The raw residual `[rotation; translation]` of every station.
@@ -21,7 +24,8 @@ pub(crate) fn errors(chain: &Chain, x: &Iso3, y: &Iso3) -> Vec<Vec6> {
 fn residuals(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise) -> Vec<Vec6> {
     errors(chain, x, y)
         .iter()
-        .map(|e| noise.normalize(e))
+        .enumerate()
+        .map(|(i, e)| noise.normalize(i, e))
         .collect()
 }
 
@@ -85,9 +89,45 @@ fn jacobian(chain: &Chain, x: &Iso3, y: &Iso3, noise: &Noise) -> (Vec<Vec6>, Vec
                 .copy_from(&(-hat(&predicted.translation.vector)));
             j.fixed_view_mut::<3, 3>(3, 3).copy_from(&Mat3::identity());
             j.fixed_view_mut::<3, 3>(3, 9).copy_from(&(-rp));
-            (noise.normalize(&error), noise.whitening() * j)
+            (noise.normalize(i, &error), noise.whitening(i) * j)
         })
         .unzip()
+}
+
+/// Each station's [`RobotJacobian`]: how its (unnormalized) residual moves with a rotation error `ω` of
+/// the robot's flange pose, `R_flange ← exp(ω) R_flange` in the base frame with the flange's position
+/// kept (how a robot's orientation error is stated), by central differences.
+pub(crate) fn robot_jacobians(chain: &Chain, x: &Iso3, y: &Iso3) -> Vec<RobotJacobian> {
+    const H: f64 = 1e-6;
+    let x_inv = x.inverse();
+    (0..chain.len())
+        .map(|i| {
+            let residual = |w: Vec3| {
+                // The chain's hand is base_from_flange (eye-in-hand) or its inverse (eye-to-hand).
+                let flange = match chain.mount {
+                    Mount::EyeInHand => chain.hand[i],
+                    Mount::EyeToHand => chain.hand[i].inverse(),
+                };
+                let moved = Iso3::from_parts(flange.translation, so3_exp(&w) * flange.rotation);
+                let hand = match chain.mount {
+                    Mount::EyeInHand => moved,
+                    Mount::EyeToHand => moved.inverse(),
+                };
+                let predicted = x_inv * hand.inverse() * y;
+                let e = &chain.eye[i];
+                let phi = so3_log(&(e.rotation * predicted.rotation.inverse()));
+                let dt = e.translation.vector - predicted.translation.vector;
+                Vec6::new(phi.x, phi.y, phi.z, dt.x, dt.y, dt.z)
+            };
+            let mut j = RobotJacobian::zeros();
+            for k in 0..3 {
+                let mut d = Vec3::zeros();
+                d[k] = H;
+                j.set_column(k, &((residual(d) - residual(-d)) / (2.0 * H)));
+            }
+            j
+        })
+        .collect()
 }
 
 /// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.

@@ -25,8 +25,10 @@
 //! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is by central
 //! differences (12 columns, cheap at this size).
 
-use crate::handeye_lm::{cost, errors, lm, normal_equations, normalized_norms, station_scores};
-use crate::handeye_noise::{Noise, NoiseModel};
+use crate::handeye_lm::{
+    cost, errors, lm, normal_equations, normalized_norms, robot_jacobians, station_scores,
+};
+use crate::handeye_noise::{Noise, NoiseModel, RobotJacobian};
 use crate::motion::Chain;
 use cellscan_geom::{Iso3, Vec3, Vec6, so3_log};
 use nalgebra::SMatrix;
@@ -153,7 +155,9 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
     let (mut x, mut y) = (x0, y0);
     let mut iterations = 0;
     let mut converged = false;
-    let mut noise = fixed.unwrap_or_else(|| Noise::isotropic(estimate_sigmas(chain, &x, &y)));
+    let mut noise = fixed
+        .clone()
+        .unwrap_or_else(|| Noise::isotropic(estimate_sigmas(chain, &x, &y)));
     let robust = |s: f64| params.kernel.weight(s);
     let rounds = if fixed.is_some() {
         1
@@ -187,16 +191,22 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
         for pass in 0..2 {
             for round in 0..params.ml_rounds {
                 if fixed.is_none() {
+                    let robot = robot_jacobians(chain, &x, &y);
                     let e: Vec<Vec6> = errors(chain, &x, &y)
                         .into_iter()
                         .zip(&keep)
                         .filter_map(|(e, &k)| k.then_some(e))
                         .collect();
+                    let kept_robot: Vec<RobotJacobian> = robot
+                        .iter()
+                        .zip(&keep)
+                        .filter_map(|(h, &k)| k.then_some(*h))
+                        .collect();
                     let fitted = match params.noise_model {
-                        Some(model) => Noise::fit(model, &e),
-                        None => Noise::select(&e),
+                        Some(model) => Noise::fit(model, &e, &kept_robot),
+                        None => Noise::select(&e, &kept_robot),
                     };
-                    if let Some(next) = fitted {
+                    if let Some(next) = fitted.map(|n| n.for_stations(&robot)) {
                         let moved = next.moved_from(&noise);
                         noise = next;
                         if round > 0 && moved < 0.01 {

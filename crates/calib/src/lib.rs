@@ -50,7 +50,7 @@ pub use error::CalibError;
 pub use handeye::{HandEyeParams, HandEyeReport, Solution, calibrate};
 pub use handeye_degeneracy::{DegeneracyParams, check_motions, motion_spread};
 pub use handeye_method::Method;
-pub use handeye_noise::{Noise, NoiseModel};
+pub use handeye_noise::{Noise, NoiseModel, RobotJacobian};
 pub use handeye_quality::{PairResidual, Spread, StationResidual, Uncertainty};
 pub use handeye_refine::{Kernel, Mat12, RefineParams, Refined, refine};
 pub use handeye_scans::{ScanParams, ScanReport, calibrate_from_scans, load_scans};

@@ -1,7 +1,7 @@
 //! The full calibration (solvers + refinement) on synthetic ground truth, both mounts.
 
-use crate::synth::{BENCH_NOISE, setup};
-use cellscan_calib::{Chain, HandEyeParams, Method, Mount, RefineParams, calibrate};
+use crate::synth::{BENCH_NOISE, setup, with_robot_rotation_noise};
+use cellscan_calib::{Chain, HandEyeParams, Method, Mount, NoiseModel, RefineParams, calibrate};
 use cellscan_geom::pose_difference;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -117,4 +117,66 @@ fn the_outlier_test_seldom_rejects_a_station_of_pure_gaussian_noise() {
     // the χ² one of a known noise), 2.8 % per trial.
     assert!(rejected * 100 <= 3 * trials, "{rejected} of {trials}");
     assert!(reported * 100 <= 3 * trials, "{reported} of {trials}");
+}
+
+#[test]
+fn a_robot_with_orientation_error_gets_its_lever_arms() {
+    // 0.2° of flange orientation error on top of the bench's target noise. A single camera-frame
+    // covariance cannot describe it (the error reaches the camera through each station's lever arm);
+    // the with-robot model can.
+    let isotropic = HandEyeParams {
+        refine: Some(RefineParams {
+            noise_model: Some(NoiseModel::Isotropic),
+            ..RefineParams::default()
+        }),
+        ..HandEyeParams::default()
+    };
+    for mount in [Mount::EyeInHand, Mount::EyeToHand] {
+        let (mut ours, mut iso, mut sigma) = ((0.0, 0.0), (0.0, 0.0), Vec::new());
+        let mut chosen = 0;
+        let seeds: usize = 30;
+        for seed in 0..seeds as u64 {
+            let s =
+                with_robot_rotation_noise(setup(mount, 7000 + seed, 15, BENCH_NOISE), seed, 0.2);
+            let error = |params: &HandEyeParams| {
+                let r = calibrate(&s.stations, mount, params).unwrap();
+                let d = pose_difference(&r.hand_eye.camera_transform(), &s.x);
+                (
+                    d.rotation_rad.to_degrees(),
+                    d.translation_m * 1e3,
+                    r.refined.unwrap().noise,
+                )
+            };
+            let (r, t, noise) = error(&HandEyeParams::default());
+            ours = (ours.0 + r, ours.1 + t);
+            if let Some(s) = noise.robot_rotation_sigma_rad {
+                chosen += 1;
+                sigma.push(s.to_degrees());
+            }
+            let (r, t, _) = error(&isotropic);
+            iso = (iso.0 + r, iso.1 + t);
+        }
+        let n = seeds as f64;
+        let (ours, iso) = ((ours.0 / n, ours.1 / n), (iso.0 / n, iso.1 / n));
+        let robot_sigma = median(sigma);
+        eprintln!(
+            "{mount:?}: mean error {ours:?} vs isotropic {iso:?}; with-robot chosen {chosen}/{seeds}, robot sigma {robot_sigma:.3} deg"
+        );
+        if mount == Mount::EyeInHand {
+            // The flange-to-target lever arm is 0.35-0.6 m: measured 0.107° / 0.54 mm vs 0.163° / 1.16 mm.
+            assert!(chosen * 10 >= seeds * 9, "{chosen}");
+            assert!((robot_sigma / 0.2 - 1.0).abs() < 0.25, "{robot_sigma}");
+            assert!(
+                ours.0 < 0.8 * iso.0 && ours.1 < 0.6 * iso.1,
+                "{ours:?} vs {iso:?}"
+            );
+        } else {
+            // The target rides on the flange (lever arm about 0.1 m): the flange's error looks like
+            // more target rotation noise, and the model is chosen when the data tell (13 of 30).
+            assert!(
+                ours.0 < 1.02 * iso.0 && ours.1 < 1.02 * iso.1,
+                "{ours:?} vs {iso:?}"
+            );
+        }
+    }
 }

@@ -176,3 +176,15 @@ pub fn setup(mount: Mount, seed: u64, n: usize, noise: Noise) -> Setup {
         Mount::EyeToHand => eye_to_hand(seed, n, noise),
     }
 }
+
+/// `s` with an orientation error on every robot pose: `base_from_flange`'s rotation multiplied on
+/// the left by `exp(n)`, `n ~ N(0, σ²)` per axis (the flange's position kept), as a robot's orientation
+/// accuracy is stated.
+pub fn with_robot_rotation_noise(mut s: Setup, seed: u64, rot_deg: f64) -> Setup {
+    let mut rng = Rng::new(seed ^ 0x0B07);
+    for st in &mut s.stations {
+        let n = rng.normal3(rot_deg.to_radians());
+        st.base_from_flange.rotation = Quat::from_scaled_axis(n) * st.base_from_flange.rotation;
+    }
+    s
+}

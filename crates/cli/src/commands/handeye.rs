@@ -107,12 +107,16 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
         "warnings": warnings,
     });
     if let Some(r) = &report.refined {
-        // The target-pose noise the refinement fitted (stations of weight 0 were rejected as outliers).
+        // The noise the refinement fitted (stations of weight 0 were rejected as outliers).
         out["noise"] = json!({
             "model": r.noise.model.name(),
             "rotation_sigma_deg": r.rotation_sigma_rad.to_degrees(),
             "translation_sigma_mm": r.translation_sigma_m * 1e3,
         });
+        if let Some(sigma) = r.noise.robot_rotation_sigma_rad {
+            // The with-robot model: the flange's orientation error, besides the target poses' noise.
+            out["noise"]["robot_rotation_sigma_deg"] = json!(sigma.to_degrees());
+        }
     }
     if args.method == "all" {
         out["solutions"] = report
