@@ -15,7 +15,9 @@
 //!
 //! The refinement ([`refine`]) is the maximum-likelihood estimate for Gaussian noise on the measured
 //! target poses (rotation noise multiplied on the left of `camera_from_target`, translation noise added,
-//! covariance fitted to the data, [`Noise`]), after rejecting outlier stations.
+//! covariance fitted to the data, [`Noise`]), optionally plus an orientation error of the robot's flange
+//! that reaches each station through its lever arm ([`NoiseModel::WithRobot`]), after rejecting outlier
+//! stations by their studentized residuals.
 
 mod andreff;
 mod cad;
