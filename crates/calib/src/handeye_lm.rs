@@ -1,5 +1,5 @@
 //! The refinement's least-squares machinery: station residuals under a noise model, the normal
-//! equations by central differences, and one Levenberg-Marquardt solve with per-station weights.
+//! equations from analytic Jacobians, studentized outlier scores, and one Levenberg-Marquardt solve with per-station weights.
 
 use crate::Mount;
 use crate::handeye_noise::{Noise, RobotJacobian};
@@ -130,7 +130,7 @@ pub(crate) fn robot_jacobians(chain: &Chain, x: &Iso3, y: &Iso3) -> Vec<RobotJac
         .collect()
 }
 
-/// `JᵀWJ` and `JᵀWr` at (x, y), J by central differences.
+/// `JᵀWJ` and `JᵀWr` at (x, y).
 pub(crate) fn normal_equations(
     chain: &Chain,
     x: &Iso3,
@@ -149,15 +149,17 @@ pub(crate) fn normal_equations(
     (jtj, jtr)
 }
 
-/// Each station's outlier score: its normalized residual studentized, so that under the noise model
-/// every score is distributed as the norm of a 6-D standard normal whatever the station's leverage.
+/// Each station's outlier score: its normalized residual studentized, so that under a known noise every
+/// score is distributed as the norm of a 6-D standard normal whatever the station's leverage (under a
+/// noise estimated from the same residuals, with the heavier tail of an F distribution).
 ///
 /// A fitted station's residual has covariance `I − H_ii` (the fit pulls towards it), one left out of
 /// the fit `I + H_ii` (the fit's own error adds), with `H_ii = J_i (Σ_kept J_jᵀ J_j)⁻¹ J_iᵀ`; the score
 /// is `√(r_iᵀ C_i⁻¹ r_i)`. When the noise was estimated from these residuals (`noise_estimated`), its
 /// variance is biased low by the 12 fitted unknowns, so the squared score is scaled by `(6m − 12)/(6m)`
 /// over the m kept stations. Without the correction a plain normalized residual over-scores low-leverage
-/// stations: on 100 trials of 15 stations of pure Gaussian noise 2-7 % had a station past 5.
+/// stations: on 100 trials of 15 stations of pure Gaussian noise 2-7 % had a station past 5. A direction
+/// of leverage near 1 (a Cholesky pivot of `C_i` under 0.1) is tested on `C_i`'s eigenvalues floored at 0.01.
 pub(crate) fn station_scores(
     chain: &Chain,
     x: &Iso3,

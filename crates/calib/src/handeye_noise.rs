@@ -13,11 +13,14 @@
 //! pattern that changes from station to station, which no single camera-frame covariance describes. (The
 //! robot's translation error needs no parameter of its own: it reaches the residual rotated, as more
 //! isotropic translation noise.) The first three fits are projections of the residuals' scatter matrix
-//! `S = Σ e eᵀ / m`, the fourth is by expectation-maximization; the refinement picks the one with the
+//! `S = Σ e eᵀ / m`, the fourth is by Fisher scoring; the refinement picks the one with the
 //! lowest Bayesian information criterion `BIC = Σ_i (log det Σ_i + e_iᵀ Σ_i⁻¹ e_i) + k log(6m)` unless a
 //! model is given, so that an isotropic noise (as in the OpenCV benchmark) keeps the 2-parameter model,
 //! a marker whose depth or in-plane axes are worse measured gets weights per axis, and a robot whose
-//! flange orientation is off gets its lever arms.
+//! flange orientation is off gets its lever arms. (The flange's rotation reaches the rotation residual
+//! as a rotation, indistinguishable there from target noise: only the lever arm tells them apart, so a
+//! target close to the flange, as in most eye-to-hand set-ups, leaves the split weakly determined and
+//! BIC keeps the simpler model unless the data insist.)
 
 use cellscan_geom::{Mat6, Vec6};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -94,7 +97,8 @@ impl Noise {
 
     /// The maximum-likelihood fit of `model` to the residuals `e` (`robot`: each one's
     /// [`RobotJacobian`], used by [`NoiseModel::WithRobot`] only); `None` for fewer residuals than the
-    /// model needs (a full covariance from fewer than 12 stations is not trusted) or a singular fit.
+    /// model needs (a full covariance from fewer than 12 stations is not trusted, the with-robot model
+    /// needs 4) or a singular fit.
     /// A [`NoiseModel::WithRobot`] noise normalizes per station once [`Noise::for_stations`] has given
     /// it every station's Jacobian.
     pub fn fit(model: NoiseModel, e: &[Vec6], robot: &[RobotJacobian]) -> Option<Noise> {
@@ -159,6 +163,7 @@ impl Noise {
 
     /// The Bayesian information criterion of this noise on the residuals `e` (lower is better).
     pub fn bic(&self, e: &[Vec6], robot: &[RobotJacobian]) -> f64 {
+        debug_assert!(self.robot_rotation_sigma_rad.is_none() || robot.len() == e.len());
         let m = e.len() as f64;
         let penalty = self.model.parameters() as f64 * (6.0 * m).ln();
         let fit: f64 = match self.robot_rotation_sigma_rad {
@@ -180,13 +185,18 @@ impl Noise {
         fit + penalty
     }
 
-    /// The normalized residual `W_i e` of station i (a 6-D standard normal under this noise).
+    /// The normalized residual `W_i e` of station i (a 6-D standard normal under this noise); `station`
+    /// is the index in the chain the noise was built for ([`Noise::for_stations`]).
     pub fn normalize(&self, station: usize, e: &Vec6) -> Vec6 {
         self.whitening(station) * e
     }
 
     /// `W_i`, with `W_iᵀ W_i = Σ_i⁻¹`.
     pub(crate) fn whitening(&self, station: usize) -> &Mat6 {
+        debug_assert!(
+            self.robot_rotation_sigma_rad.is_none() || station < self.station_whiten.len(),
+            "a with-robot noise normalizes only the stations for_stations was given"
+        );
         self.station_whiten.get(station).unwrap_or(&self.whiten)
     }
 

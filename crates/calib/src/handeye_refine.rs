@@ -22,8 +22,10 @@
 //!    alternation is the joint maximum-likelihood estimate of (x, y, Σ). The outlier test is then
 //!    repeated under the final noise (once).
 //!
-//! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is by central
-//! differences (12 columns, cheap at this size).
+//! Perturbations are on the right: `x ← x exp(δ_x)`, `y ← y exp(δ_y)`; the Jacobian is analytic.
+//! Each noise fit is made at the (x, y) of the solve before it, and the solve after it uses that noise
+//! (for the with-robot model also its per-station lever arms): the alternation's fixed point is the
+//! joint estimate, and stopping one step early leaves a second-order difference.
 
 use crate::handeye_lm::{
     cost, errors, lm, normal_equations, normalized_norms, robot_jacobians, station_scores,

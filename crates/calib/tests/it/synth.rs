@@ -70,7 +70,7 @@ fn look_at(eye: Vec3, target: Vec3, roll: f64) -> Iso3 {
     Iso3::from_parts(Translation3::from(eye), Quat::from_rotation_matrix(&r))
 }
 
-fn add_noise(rng: &mut Rng, pose: &Iso3, noise: Noise) -> Iso3 {
+pub fn add_noise(rng: &mut Rng, pose: &Iso3, noise: Noise) -> Iso3 {
     let n = rng.normal3(noise.rot_deg.to_radians());
     let r = Quat::from_scaled_axis(n) * pose.rotation;
     let t = pose.translation.vector + rng.normal3(noise.trans_m);
