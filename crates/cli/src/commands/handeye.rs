@@ -157,6 +157,19 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
         report.stations.len(),
         worst * 1e3
     );
+    if let Some(r) = &report.refined {
+        let rejected = r.weights.iter().filter(|&&w| w == 0.0).count();
+        let robot = r.noise.robot_rotation_sigma_rad.map_or(String::new(), |s| {
+            format!(", robot orientation {:.3} deg", s.to_degrees())
+        });
+        text.push_str(&format!(
+            "noise ({}): target poses {:.3} deg, {:.3} mm{robot}; {rejected} station{} rejected\n",
+            r.noise.model.name(),
+            r.rotation_sigma_rad.to_degrees(),
+            r.translation_sigma_m * 1e3,
+            if rejected == 1 { "" } else { "s" }
+        ));
+    }
     for w in &warnings {
         text.push_str(&format!("warning: {w}\n"));
     }

@@ -75,6 +75,15 @@ fn camodocal_pairs_read_and_bad_input_is_exit_code_2() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["stations"].as_array().unwrap().len(), 42);
     assert!(json["result"]["flange_from_target"]["matrix"].is_array());
+    assert_eq!(json["noise"]["model"], "per-axis");
+    // The text form names the noise and the rejected stations (4, 6 and 36, each also a warning).
+    let out = cellscan(&["handeye", yml.to_str().unwrap(), "--eye-to-hand"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("noise (per-axis): target poses") && text.contains("3 stations rejected"),
+        "{text}"
+    );
+    assert!(text.contains("station 36 is an outlier"), "{text}");
 }
 
 /// An eye-in-hand cell for `--scans`: 8 views, the robot's poses exact (its error would go
