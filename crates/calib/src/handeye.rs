@@ -252,17 +252,15 @@ pub fn calibrate(
 /// [`Warning::WeakDirection`] when X's largest one-sigma rotation or translation (the principal axes of
 /// the refinement's covariance) exceeds `limit` (degrees, millimetres).
 fn weak_direction(refined: &Refined, limit: (f64, f64)) -> Option<Warning> {
-    let cov = refined.covariance?;
+    let (cov_r, cov_t) = refined.x_covariance()?;
     let principal = |m: cellscan_geom::Mat3| {
         let e = m.symmetric_eigen();
         let k = e.eigenvalues.imax();
         let v = e.eigenvectors.column(k);
         (e.eigenvalues[k].max(0.0).sqrt(), [v[0], v[1], v[2]])
     };
-    let (rot, rot_axis) = principal(cov.fixed_view::<3, 3>(0, 0).into_owned());
-    // Right perturbation x exp(δ): the translation moves by R δ_v (left frame).
-    let r = refined.x.rotation.to_rotation_matrix().into_inner();
-    let (tra, tra_axis) = principal(r * cov.fixed_view::<3, 3>(3, 3) * r.transpose());
+    let (rot, rot_axis) = principal(cov_r);
+    let (tra, tra_axis) = principal(cov_t);
     (rot.to_degrees() > limit.0 || tra * 1e3 > limit.1).then_some(Warning::WeakDirection {
         rotation_deg: rot.to_degrees(),
         rotation_axis: rot_axis,

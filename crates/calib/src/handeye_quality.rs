@@ -103,16 +103,11 @@ pub(crate) fn pair_residuals(chain: &Chain, input_index: &[usize], x: &Iso3) -> 
 
 /// The uncertainty of x from the refinement's covariance (`None` if it was singular).
 pub(crate) fn hessian_uncertainty(refined: &Refined) -> Option<Uncertainty> {
-    let cov = refined.covariance?;
-    let std = |k: usize| cov[(k, k)].max(0.0).sqrt();
-    // Right perturbation x exp(δ): the translation moves by R δ_v to first order.
-    let r = refined.x.rotation.to_rotation_matrix().into_inner();
-    let cov_v = cov.fixed_view::<3, 3>(3, 3).into_owned();
-    let cov_t = r * cov_v * r.transpose();
+    let (cov_r, cov_t) = refined.x_covariance()?;
+    let std = |c: cellscan_geom::Mat3| c.diagonal().map(|v| v.max(0.0).sqrt());
     Some(Uncertainty {
-        rotation_std_rad: Vec3::new(std(0), std(1), std(2)),
-        translation_std_m: Vec3::new(cov_t[(0, 0)], cov_t[(1, 1)], cov_t[(2, 2)])
-            .map(|v| v.max(0.0).sqrt()),
+        rotation_std_rad: std(cov_r),
+        translation_std_m: std(cov_t),
     })
 }
 

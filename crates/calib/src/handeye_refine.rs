@@ -32,7 +32,7 @@ use crate::handeye_lm::{
 };
 use crate::handeye_noise::{Noise, NoiseModel, RobotJacobian};
 use crate::motion::Chain;
-use cellscan_geom::{Iso3, Vec3, Vec6, so3_log};
+use cellscan_geom::{Iso3, Mat3, Vec3, Vec6, so3_log};
 use nalgebra::SMatrix;
 
 /// 12x12 matrices over `[δ_x; δ_y]`.
@@ -145,6 +145,20 @@ pub struct Refined {
     /// the transform's right side), `s² (JᵀWJ)⁻¹` with `s² = Σ w r² / (6m − 12)` over the m kept
     /// stations; `None` if singular.
     pub covariance: Option<Mat12>,
+}
+
+impl Refined {
+    /// The covariance of x's rotation (right frame, radians²) and of its translation (left frame,
+    /// metres²), from [`Refined::covariance`]: with `x exp(δ)` the translation moves by `R δ_v` to first
+    /// order. `None` if the covariance was singular.
+    pub fn x_covariance(&self) -> Option<(Mat3, Mat3)> {
+        let cov = self.covariance?;
+        let r = self.x.rotation.to_rotation_matrix().into_inner();
+        Some((
+            cov.fixed_view::<3, 3>(0, 0).into_owned(),
+            r * cov.fixed_view::<3, 3>(3, 3) * r.transpose(),
+        ))
+    }
 }
 
 /// Refines `x` and `y` of `hand_i * x * eye_i == y` from the starting values `x0`, `y0`.
