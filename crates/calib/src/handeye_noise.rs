@@ -45,6 +45,19 @@ pub enum NoiseModel {
 }
 
 impl NoiseModel {
+    /// Every model, in the order BIC compares them.
+    pub const ALL: [NoiseModel; 4] = [
+        NoiseModel::Isotropic,
+        NoiseModel::PerAxis,
+        NoiseModel::Full,
+        NoiseModel::WithRobot,
+    ];
+
+    /// The model of a [`NoiseModel::name`].
+    pub fn from_name(name: &str) -> Option<NoiseModel> {
+        NoiseModel::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// Free parameters of the model.
     pub fn parameters(self) -> usize {
         match self {
@@ -136,17 +149,12 @@ impl Noise {
 
     /// The fit of every model to `e`, the one with the lowest BIC.
     pub fn select(e: &[Vec6], robot: &[RobotJacobian]) -> Option<Noise> {
-        [
-            NoiseModel::Isotropic,
-            NoiseModel::PerAxis,
-            NoiseModel::Full,
-            NoiseModel::WithRobot,
-        ]
-        .into_iter()
-        .filter_map(|model| Noise::fit(model, e, robot))
-        .map(|n| (n.bic(e, robot), n))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, n)| n)
+        NoiseModel::ALL
+            .into_iter()
+            .filter_map(|model| Noise::fit(model, e, robot))
+            .map(|n| (n.bic(e, robot), n))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, n)| n)
     }
 
     /// This noise with each station's normalization built from its `robot` Jacobian (every station of

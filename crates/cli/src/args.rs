@@ -369,6 +369,10 @@ pub struct HandeyeArgs {
     /// Unit of the poses when the file does not declare one; default metres.
     #[arg(long)]
     pub unit: Option<String>,
+    /// The refinement's noise model: auto (chosen by BIC), isotropic, per-axis, full, or with-robot (the
+    /// target poses' noise plus an orientation error of the robot's flange).
+    #[arg(long, default_value = "auto")]
+    pub noise: String,
     /// Write the result (transforms as {"matrix": ...} in metres, residuals, warnings).
     #[arg(short, long)]
     pub output: Option<PathBuf>,

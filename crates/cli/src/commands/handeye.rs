@@ -5,8 +5,8 @@ use crate::output::print_json;
 use crate::{bad_input, config};
 use anyhow::Result;
 use cellscan_calib::{
-    HandEye, HandEyeParams, Method, Mount, ScanParams, calibrate, calibrate_from_scans,
-    parse_camodocal_stations, parse_stations,
+    HandEye, HandEyeParams, Method, Mount, NoiseModel, RefineParams, ScanParams, calibrate,
+    calibrate_from_scans, parse_camodocal_stations, parse_stations,
 };
 use cellscan_geom::{Iso3, LengthUnit, pose_difference};
 use serde_json::{Value, json};
@@ -80,6 +80,7 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
     };
     let params = HandEyeParams {
         methods,
+        refine: Some(refine_params(&args.noise)?),
         ..HandEyeParams::default()
     };
     let report = calibrate(&stations, mount, &params)?;
@@ -176,6 +177,23 @@ pub fn run(args: &HandeyeArgs) -> Result<()> {
     crate::output::emit(&text)
 }
 
+/// The refinement with `--noise`'s model (`auto`: chosen by BIC).
+fn refine_params(noise: &str) -> Result<RefineParams> {
+    let noise_model = match noise {
+        "auto" => None,
+        name => match NoiseModel::from_name(name) {
+            Some(m) => Some(m),
+            None => {
+                bad_input!("--noise {name}: expected auto, isotropic, per-axis, full or with-robot")
+            }
+        },
+    };
+    Ok(RefineParams {
+        noise_model,
+        ..RefineParams::default()
+    })
+}
+
 /// `--scans VIEWS.json`: hand-eye from scans of a fixed object (no target).
 fn run_scans(args: &HandeyeArgs, views: &Path) -> Result<()> {
     let set = cellscan_calib::load_scans(views)?;
@@ -195,6 +213,7 @@ fn run_scans(args: &HandeyeArgs, views: &Path) -> Result<()> {
             ),
         }
     }
+    params.handeye.refine = Some(refine_params(&args.noise)?);
     let report = calibrate_from_scans(&set, &params)?;
     let mount = report.hand_eye.mount();
     let warnings: Vec<String> = report

@@ -84,6 +84,21 @@ fn camodocal_pairs_read_and_bad_input_is_exit_code_2() {
         "{text}"
     );
     assert!(text.contains("station 36 is an outlier"), "{text}");
+    // --noise forces a model; an unknown one is exit code 2 naming it.
+    let out = cellscan(&[
+        "handeye",
+        yml.to_str().unwrap(),
+        "--eye-to-hand",
+        "--noise",
+        "with-robot",
+        "--json",
+    ]);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["noise"]["model"], "with-robot");
+    assert!(json["noise"]["robot_rotation_sigma_deg"].is_number());
+    let out = cellscan(&["handeye", yml.to_str().unwrap(), "--noise", "bogus"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--noise bogus"), "{}", stderr(&out));
 }
 
 /// An eye-in-hand cell for `--scans`: 8 views, the robot's poses exact (its error would go
