@@ -90,9 +90,9 @@ pub struct RefineParams {
     /// Solves of the robust stage: the first with σ from the start's residuals, each next one after
     /// re-estimating σ from the previous solve's (stopping early once σ moves less than 1 %); default 2.
     pub sigma_rounds: u32,
-    /// A station whose score (its studentized normalized residual) after the robust stage exceeds this is left out of the
-    /// maximum-likelihood stage; default `Some(5.0)` (a 6-D standard normal's norm exceeds 5 with
-    /// probability 3·10⁻⁴). `None` keeps every station.
+    /// A station whose score (its studentized normalized residual) after the robust stage exceeds
+    /// this is left out of the maximum-likelihood stage; default `Some(5.0)` (a 6-D standard normal's
+    /// norm exceeds 5 with probability 3·10⁻⁴). `None` keeps every station.
     pub reject_score: Option<f64>,
     /// The noise covariance of the maximum-likelihood stage; `None` (default) picks it by BIC.
     pub noise_model: Option<NoiseModel>,
