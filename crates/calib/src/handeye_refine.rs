@@ -207,7 +207,11 @@ pub fn refine(chain: &Chain, x0: Iso3, y0: Iso3, params: &RefineParams) -> Refin
         for pass in 0..2 {
             for round in 0..params.ml_rounds {
                 if fixed.is_none() {
-                    let robot = robot_jacobians(chain, &x, &y);
+                    // Lever arms only where the with-robot model may be fitted.
+                    let robot = match params.noise_model {
+                        None | Some(NoiseModel::WithRobot) => robot_jacobians(chain, &x, &y),
+                        Some(_) => Vec::new(),
+                    };
                     let e: Vec<Vec6> = errors(chain, &x, &y)
                         .into_iter()
                         .zip(&keep)
